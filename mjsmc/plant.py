@@ -81,6 +81,8 @@ class MujocoPlant:
             if self._act is None:
                 raise ValueError("act0 given for a model without actuator states")
             self._act[:] = np.broadcast_to(act0, self._act.shape)
+        self._initial = (self._qpos.copy(), self._qvel.copy(), None if self._act is None else self._act.copy())
+        self._retired = np.zeros(self.n_batch, dtype=bool)
         self._qidx = self._vidx = None
         if joints is not None:
             ids = [mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, name) for name in joints]
@@ -143,11 +145,57 @@ class MujocoPlant:
         self._steps += self.substeps
 
     def unstable_members(self) -> np.ndarray:
-        """Members MuJoCo reset after an instability (its clock restarted), as indices."""
+        """Members MuJoCo reset after an instability (its clock restarted), as indices;
+        retired members are not reported again."""
         expected = self._steps * self.dt
-        return np.flatnonzero(np.abs(self._time - expected) > 0.5 * self.dt)
+        return np.flatnonzero((np.abs(self._time - expected) > 0.5 * self.dt) & ~self._retired)
+
+    def retire(self, members: np.ndarray) -> None:
+        """Take diverged members out of the run: back to their initial state with zero command,
+        so they stay finite while the others go on (their rows are masked by the loop)."""
+        idx = np.asarray(members, dtype=int)
+        self._retired[idx] = True
+        q0, v0, a0 = self._initial
+        self._qpos[idx], self._qvel[idx] = q0[idx], v0[idx]
+        if a0 is not None:
+            self._act[idx] = a0[idx]
+        self._ctrl[idx] = 0.0
 
     def body_poses(self, member: int = 0) -> tuple[np.ndarray, np.ndarray]:
         """World positions (nbody, 3) and quaternions (nbody, 4, w-x-y-z) of one member,
         as of the last ``measure``."""
         return self._xpos[member].copy(), self._xquat[member].copy()
+
+
+class DisplaySpinPlant(MujocoPlant):
+    """A :class:`MujocoPlant` whose rotor bodies are drawn spinning although the model has no
+    rotor joint: each body in ``ROTORS`` (name, unit axis in the body frame) is turned by an
+    angle integrated from :meth:`rotor_speeds` per control period (trapezoid rule). Only
+    :meth:`body_poses` (the recording) sees the angle; the dynamics are untouched."""
+
+    ROTORS: tuple[tuple[str, np.ndarray], ...] = ()
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self._bodies = [mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, n) for n, _ in self.ROTORS]
+        if min(self._bodies, default=0) < 0:
+            raise ValueError(f"{type(self).__name__}: a rotor body of {[n for n, _ in self.ROTORS]} is not in the model")
+        self.spin_angle = np.zeros((self.n_batch, len(self.ROTORS)))   # drawn angles [rad]
+
+    def rotor_speeds(self) -> np.ndarray:
+        """Rotor speeds (N, len(ROTORS)) [rad/s] of the current state."""
+        raise NotImplementedError
+
+    def advance(self, t0: float, disturbance: Disturbance | None) -> None:
+        w0 = self.rotor_speeds()
+        super().advance(t0, disturbance)
+        self.spin_angle = self.spin_angle + 0.5 * (w0 + self.rotor_speeds()) * self.dt * self.substeps
+
+    def body_poses(self, member: int = 0) -> tuple[np.ndarray, np.ndarray]:
+        xpos, xquat = super().body_poses(member)
+        for (_, axis), b, ang in zip(self.ROTORS, self._bodies, self.spin_angle[member]):
+            spin = np.concatenate([[np.cos(ang / 2)], np.sin(ang / 2) * axis])
+            out = np.empty(4)
+            mujoco.mju_mulQuat(out, xquat[b], spin)
+            xquat[b] = out
+        return xpos, xquat

@@ -89,8 +89,12 @@ TABLES: dict[str, TableSpec] = {
         "steps 0 -> 1 rad (yaw) and -0.5 -> 0.2 rad (pitch); rise 10-90 %, settling into a 2 % band of the step",
     ),
     "4.5": TableSpec("4.5", "Section 4.5 (Figs. 4.15-4.20): 1-DOF VTOL, nominal and with A, B 25 % larger",
-                     (("vtol", "asmc"), ("vtol-mismatch", "asmc")), {"asmc": "Adaptive SMC (LESO)"},
-                     ("pitch",), _FIG, {}, _FIG_NOTE),
+                     (("vtol", "asmc"), ("vtol-mismatch", "asmc"), ("vtol-physical", "asmc"),
+                      ("vtol", "smc1"), ("vtol-mismatch", "smc1")),
+                     {"asmc": "Adaptive SMC (LESO)", "smc1": "1st-order SMC (ours)"},
+                     ("pitch",), ("settling_time", "settling_band", "peak_u", "tv"), {},
+                     _FIG_NOTE + "; settling_band = into |e| <= ε/(κ c1) = 0.04 rad, the dead-zone residual of "
+                     "(4.22); TV over every 1 ms tick (a coarser grid would hide chattering)"),
     "4.4-aircraft": TableSpec("4.4-aircraft", "Section 4.4 (Figs. 4.8-4.13): VTOL aircraft, x(0) = [2, -2, 1, 1]",
                               (("vtol-aircraft", "proposed"), ("vtol-aircraft", "wen-cheng")),
                               {"proposed": "Adaptive PI surface", "wen-cheng": "Wen & Cheng [3]"},
@@ -115,16 +119,24 @@ def _transients(res: RunResult) -> dict[str, np.ndarray]:
     return {k: np.asarray(v)[None, :] for k, v in out.items()}
 
 
+def _settle(t: np.ndarray, e: np.ndarray, band: float) -> float:
+    """First instant after which |e| stays within ``band`` (NaN: outside at the end, or no band)."""
+    out = np.flatnonzero(np.abs(e) > band)
+    if band == 0 or (out.size and out[-1] == len(t) - 1):
+        return np.nan
+    return float(t[out[-1] + 1]) if out.size else float(t[0])
+
+
 def _figure_quantities(res: RunResult) -> dict[str, np.ndarray]:
-    """Regulation indices: settling of each |e| into 2 % of |e(0)|, and peak |u| (per input)."""
+    """Regulation indices per channel: settling of |e| into 2 % of |e(0)| and, where the scenario
+    states an absolute band ``metrics.band_abs``, into that band; peak |u| per input."""
     t, e, u = res.trace.t, res.trace["e"][:, 0], res.trace["u"][:, 0]
-    settle = []
-    for j in range(e.shape[1]):
-        band = 0.02 * abs(e[0, j])
-        out = np.flatnonzero(np.abs(e[:, j]) > band)
-        settle.append(np.nan if band == 0 or (out.size and out[-1] == len(t) - 1)
-                      else (t[out[-1] + 1] if out.size else t[0]))
-    return {"settling_time": np.asarray(settle)[None, :], "peak_u": np.max(np.abs(u), axis=0)[None, :]}
+    out = {"settling_time": np.array([[_settle(t, e[:, j], 0.02 * abs(e[0, j])) for j in range(e.shape[1])]]),
+           "peak_u": np.max(np.abs(u), axis=0)[None, :]}
+    band = res.data["metrics"].get("band_abs")
+    if band is not None:
+        out["settling_band"] = np.array([[_settle(t, e[:, j], float(band)) for j in range(e.shape[1])]])
+    return out
 
 
 def reproduce(key: str, rrd_dir: str | Path | None = None, overrides: dict | None = None) -> list[dict]:

@@ -129,7 +129,10 @@ def _vtol_data(variant: str = "vtol", scale: float = 1.0) -> dict:
         "loop": {"control_rate": 1000.0, "substeps": 10, "integrator": "RK4", "duration": 30.0,
                  "noise_pos": 0.0, "noise_vel": 0.0, "noise_seed": 0, "quantization": 0.0,
                  "delay_ticks": 0, "saturation": None},
-        "metrics": {"start": 0.0, "stop": 30.0, "step": 0.05, "transient": 20.0},
+        # every tick (a 0.05 s grid would hide a first-order SMC's chattering from TV); band_abs:
+        # ε/(κ c1) = 0.05/(0.25·5) = 0.04 rad, the residual |e| the dead zone of (4.22) permits
+        # (|σ| < ε keeps |s| < ε/κ through ṡ + κs = σ, and s = c1 e + ė keeps |e| < |s|max/c1)
+        "metrics": {"start": 0.0, "stop": 30.0, "step": 0.001, "transient": 20.0, "band_abs": 0.04},
         "controllers": {
             # (4.22) with c = [5 1], κ = 0.25, k1 = 5, γ = 2 (T̂̇ = 0.5|σ|, T̂(0) = 0), dead zone 0.05;
             # ṡ from Levant (4.138) λ1 = 100, λ2 = 200; LESO ω0 = 6.5 (L of (4.142))
@@ -137,6 +140,9 @@ def _vtol_data(variant: str = "vtol", scale: float = 1.0) -> dict:
             # step: at 1 ms its λ2 h = 0.2 chatter on ṡ stalls the loop (docs/thesis-notes.md 4-14)
             "asmc": {"c": [5.0, 1.0], "kappa": 0.25, "k1": 5.0, "rate": 0.5, "T0": 0.0, "eps": 0.05,
                      "sdot": "levant", "levant_gains": [100.0, 200.0], "levant_substeps": 10, "omega0": 6.5},
+            # the first-order SMC on the same surface and observer, the chattering reference: K = 1 [1/s²]
+            # exceeds the matched f_m's bound on ṡ, c2 b |0.25 sin(0.1 x1)| = 0.65 for |x1| ≤ 0.45, b = 57.78
+            "smc1": {"c": [5.0, 1.0], "k1": 5.0, "K": 1.0, "omega0": 6.5},
         },
     }
 
@@ -305,7 +311,7 @@ def _build_trms(members: list[dict], controller: str, gains: dict) -> Built:
 
 
 def _build_vtol(members: list[dict], controller: str, gains: dict) -> Built:
-    from controllers.multivariable import AdaptiveSMCLaw, ObserverBasedSMC
+    from controllers.multivariable import AdaptiveSMCLaw, FirstOrderSMCLaw, ObserverBasedSMC
     from controllers.observers import LinearESO
     from mjsmc.plants import vtol
 
@@ -321,11 +327,14 @@ def _build_vtol(members: list[dict], controller: str, gains: dict) -> Built:
     # the controller's nominal model: (4.140) as printed, or the matching physical one
     A, B = vtol.thesis_model() if variant == "vtol" else vtol.reduced_physical_model(vtol.ACTUAL)
     g = gains
-    law = AdaptiveSMCLaw(A, B[:, 0], h, c=g["c"], kappa=g["kappa"], k1=g["k1"], rate=g["rate"], T0=g["T0"],
-                         epsilon=g["eps"], sdot=g["sdot"], levant_gains=g["levant_gains"],
-                         levant_substeps=g["levant_substeps"], name="controller")
+    if controller == "asmc":
+        law = AdaptiveSMCLaw(A, B[:, 0], h, c=g["c"], kappa=g["kappa"], k1=g["k1"], rate=g["rate"], T0=g["T0"],
+                             epsilon=g["eps"], sdot=g["sdot"], levant_gains=g["levant_gains"],
+                             levant_substeps=g["levant_substeps"], name="controller")
+    else:
+        law = FirstOrderSMCLaw(A, B[:, 0], h, c=g["c"], k1=g["k1"], K=g["K"])
     observer = LinearESO(2, g["omega0"], float(B[1, 0]), h)
-    ctrl = ObserverBasedSMC(law, observer, h)
+    ctrl = ObserverBasedSMC(law, observer, h, name=controller)
     reference = ConstantReference(tuple(d0["reference"]["value"]))
     views = {"pitch vs reference": ["q", "q_d"], "velocity: estimated vs true": ["ctrl/x_hat", "qdot"],
              "disturbance estimate": ["ctrl/f_hat"], "voltage u": ["u"], "s and σ": ["ctrl/s", "ctrl/sigma"],
@@ -378,9 +387,12 @@ SCENARIOS: dict[str, Scenario] = {
                                  _trms_data(("step", "step"), [1.0, 0.2], 1.0), ("asmc", "smc1", "pid"), "asmc",
                                  _build_trms, ("yaw", "pitch")),
     "vtol": Scenario("vtol", "4.5", "1-DOF VTOL arm as (4.140) with f_m (4.141), LESO + Levant + adaptive SMC (4.22), x(0) = [-0.45, 0]",
-                     _vtol_data("vtol"), ("asmc",), "asmc", _build_vtol, ("pitch",)),
+                     _vtol_data("vtol"), ("asmc", "smc1"), "asmc", _build_vtol, ("pitch",)),
     "vtol-mismatch": Scenario("vtol-mismatch", "4.5", "the VTOL with the plant's A and B 25 % larger than the controller's (Fig. 4.20)",
-                              _vtol_data("vtol", 1.25), ("asmc",), "asmc", _build_vtol, ("pitch",)),
+                              _vtol_data("vtol", 1.25), ("asmc", "smc1"), "asmc", _build_vtol, ("pitch",)),
+    "vtol-physical": Scenario("vtol-physical", "4.5", "the VTOL from Table 4.5's physical parameters with the motor's electrical lag; "
+                              "nominal model k_t/(j R_m) (docs/vtol-model.md)",
+                              _vtol_data("vtol-physical"), ("asmc", "smc1"), "asmc", _build_vtol, ("pitch",)),
     "vtol-aircraft": Scenario("vtol-aircraft", "4.4", "linearised VTOL aircraft (4.130) from x(0) = [2, -2, 1, 1]: adaptive PI surface vs Wen & Cheng",
                               VTOL_AIRCRAFT, ("proposed", "wen-cheng"), "proposed", _build_vtol_aircraft,
                               ("x1", "x2", "x3", "x4")),

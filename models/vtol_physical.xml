@@ -31,6 +31,8 @@
       gain k_t/R_m = 0.0108/3 = 0.0036 N*m/V (k_t = 0.0108 N*m/A); affine bias
       k_t i_eq = g * 1.05e-3 = 0.0103005 N*m (A.1.4), so u is the voltage about V_eq.
     g = 9.81 m/s^2. timestep 1e-4 s RK4 (the thesis's simulation step, section 4.5.2).
+    propeller: massless body with two blades, drawn spinning about the fan axis z (display
+      only: the thesis's model has no fan-speed state; see mjsmc.plants.vtol.VTOLPlant).
     Visual geoms only (contype=0 conaffinity=0, inertiafromgeom="false"); no joint limit, no
     contact (the printed model has none).
 
@@ -59,6 +61,11 @@
       <body name="fan" pos="0.15 0 0">
         <inertial pos="0 0 0" mass="0.065" diaginertia="1e-9 1e-9 1e-9"/>
         <geom name="fan_guard" type="cylinder" fromto="0 0 -0.02 0 0 0.02" size="0.04" rgba="0.2 0.2 0.6 0.4"/>
+        <body name="propeller">
+          <!-- massless, welded to the fan: drawn spinning (display only; mjsmc.plants.vtol.VTOLPlant) -->
+          <geom name="blade_a" type="box" pos="0 0 0.01" size="0.036 0.006 0.001" rgba="0.9 0.9 0.9 1"/>
+          <geom name="blade_b" type="box" pos="0 0 0.01" size="0.006 0.036 0.001" rgba="0.9 0.9 0.9 1"/>
+        </body>
       </body>
       <body name="counterweight" pos="-0.14 0 0">
         <inertial pos="0 0 0" mass="0.085" diaginertia="1e-9 1e-9 1e-9"/>

@@ -100,7 +100,8 @@ def test_reproduce_4_5_prints_figure_quantities_without_thesis_values(capsys):
     code, out, _ = _run(capsys, "reproduce", "4.5", "--json")
     assert code == 0
     rows = json.loads(out)["rows"]
-    assert {r["scenario"] for r in rows} == {"vtol", "vtol-mismatch"}
-    assert {r["metric"] for r in rows} == {"settling_time", "peak_u", "tv"}
+    assert {r["scenario"] for r in rows} == {"vtol", "vtol-mismatch", "vtol-physical"}
+    assert {r["controller"] for r in rows} == {"asmc", "smc1"}
+    assert {r["metric"] for r in rows} == {"settling_time", "settling_band", "peak_u", "tv"}
     assert all(r["thesis"] is None and r["rel_diff"] is None for r in rows)
     assert all(r["ours"] is None or np.isfinite(r["ours"]) for r in rows)

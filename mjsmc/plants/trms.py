@@ -59,7 +59,7 @@ import numpy as np
 
 from mjsmc import paths
 from mjsmc.errors import ConfigError
-from mjsmc.plant import MujocoPlant
+from mjsmc.plant import DisplaySpinPlant, MujocoPlant
 from mjsmc.plants.validation import check_value, integrator_enum
 
 VARIANTS = {"trms": "trms.xml", "trms-physical": "trms_physical.xml"}
@@ -542,36 +542,16 @@ class TRMSForce:
         return out
 
 
-class TRMSPlant(MujocoPlant):
-    """The ``trms`` variant with its rotors spun for display: the printed model has no rotor
-    joints, so the rotor bodies' drawn angles are integrated from ω_m(x6), ω_t(x5) per control
-    period (trapezoid rule). Only ``body_poses`` sees them; the dynamics are untouched."""
+class TRMSPlant(DisplaySpinPlant):
+    """The ``trms`` variant with its rotors spun for display at ω_m(x6), ω_t(x5): the printed
+    model has no rotor joints."""
 
     ROTORS = (("main_rotor", np.array([0.0, 0.0, -1.0])), ("tail_rotor", np.array([0.0, 1.0, 0.0])))
-
-    def __init__(self, *args, **kwargs) -> None:
-        super().__init__(*args, **kwargs)
-        self._bodies = [mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, n) for n, _ in self.ROTORS]
-        self.spin_angle = np.zeros((self.n_batch, 2))      # [main, tail] drawn angles [rad]
 
     def rotor_speeds(self) -> np.ndarray:
         """[ω_m(x6), ω_t(x5)] (N, 2) [rad/s] of the current motor states."""
         act = self._act
         return np.stack([omega_m(act[:, 1]), omega_t(act[:, 0])], axis=1)
-
-    def advance(self, t0: float, disturbance) -> None:
-        w0 = self.rotor_speeds()
-        super().advance(t0, disturbance)
-        self.spin_angle = self.spin_angle + 0.5 * (w0 + self.rotor_speeds()) * self.dt * self.substeps
-
-    def body_poses(self, member: int = 0) -> tuple[np.ndarray, np.ndarray]:
-        xpos, xquat = super().body_poses(member)
-        for (_, axis), b, ang in zip(self.ROTORS, self._bodies, self.spin_angle[member]):
-            spin = np.concatenate([[np.cos(ang / 2)], np.sin(ang / 2) * axis])
-            out = np.empty(4)
-            mujoco.mju_mulQuat(out, xquat[b], spin)
-            xquat[b] = out
-        return xpos, xquat
 
 
 def make_plant(params: TRMSParams | Sequence[TRMSParams] = ACTUAL, x0=(0.0, -0.5, 0.0, 0.0, 0.0, 0.0),

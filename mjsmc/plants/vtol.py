@@ -35,7 +35,7 @@ import numpy as np
 
 from mjsmc import paths
 from mjsmc.errors import ConfigError
-from mjsmc.plant import MujocoPlant
+from mjsmc.plant import DisplaySpinPlant
 from mjsmc.plants.validation import check_value, integrator_enum
 
 VARIANTS = {"vtol": "vtol.xml", "vtol-physical": "vtol_physical.xml"}
@@ -234,13 +234,22 @@ def build_model(params: VTOLParams = ACTUAL, timestep: float = TIMESTEP, integra
     return spec.compile()
 
 
-class VTOLPlant(MujocoPlant):
+DISPLAY_FAN_SPEED = 2.0 * np.pi * 2.0
+"""[rad/s] Drawn propeller speed at the trim current (display only: the thesis's model has no
+fan-speed state, and the real fan's thousands of rpm would alias at the recording's frame
+rate). Thrust grows as the speed squared and is k_t i_m here, so the drawn speed is
+DISPLAY_FAN_SPEED * sqrt(max(i_m, 0) / i_eq)."""
+
+
+class VTOLPlant(DisplaySpinPlant):
     """MujocoPlant whose ``measure`` reports ``act`` = [i_m] [A] (absolute motor current) and
-    ``act_dot`` = [i_m'] [A/s].
+    ``act_dot`` = [i_m'] [A/s]; the propeller body is drawn spinning (:data:`DISPLAY_FAN_SPEED`).
 
     "vtol-physical": from the actuator state R_m (i_m - i_eq). "vtol": (4.140) has no electrical
     state; ``act`` is the current that gives (4.140)'s torque, i_eq + 57.78 J u / k_t (algebraic,
     ``act_dot`` = 0)."""
+
+    ROTORS = (("propeller", np.array([0.0, 0.0, 1.0])),)
 
     def __init__(self, models, q0, qdot0, substeps, params: Sequence[VTOLParams], variant: str, act0=None):
         self._fm_gain = np.array([[p.fm_amplitude * self._input_gain(p, variant)] for p in params])
@@ -251,6 +260,16 @@ class VTOLPlant(MujocoPlant):
         self._i_eq = np.array([[trim_current(p)] for p in params])
         self._R = np.array([[p.R_m] for p in params])
         self._ga = np.array([[B_THESIS * p.j / p.k_t] for p in params])
+
+    def motor_current(self) -> np.ndarray:
+        """i_m (N, 1) [A] of the current state and held command."""
+        if self.variant == "vtol-physical":
+            return self._i_eq + self._act / self._R
+        return self._i_eq + self._ga * self._ctrl
+
+    def rotor_speeds(self) -> np.ndarray:
+        """Drawn propeller speed (N, 1) [rad/s], display only (:data:`DISPLAY_FAN_SPEED`)."""
+        return DISPLAY_FAN_SPEED * np.sqrt(np.maximum(self.motor_current(), 0.0) / self._i_eq)
 
     @staticmethod
     def _input_gain(p: VTOLParams, variant: str) -> float:
@@ -263,12 +282,8 @@ class VTOLPlant(MujocoPlant):
 
     def measure(self, t, disturbance=None):
         out = super().measure(t, disturbance)
-        if self.variant == "vtol-physical":
-            out["act"] = self._i_eq + out["act"] / self._R
-            out["act_dot"] = out["act_dot"] / self._R
-        else:
-            out["act"] = self._i_eq + self._ga * self._ctrl
-            out["act_dot"] = np.zeros_like(out["act"])
+        out["act"] = self.motor_current()
+        out["act_dot"] = out["act_dot"] / self._R if self.variant == "vtol-physical" else np.zeros_like(out["act"])
         return out
 
 
