@@ -33,7 +33,10 @@ class LoopConfig:
     control_rate [Hz] (default 200 Hz = the thesis's fixed step 0.005 s); duration [s];
     noise_pos [rad] / noise_vel [rad/s] standard deviations and noise_seed; quantization
     [rad per count] (0: off); delay_ticks (0 or more); saturation [N·m] (None: off);
-    record_member: which batch member a recorder shows; block: rows per streamed block.
+    record_member: which batch member a recorder shows; block: rows per streamed block;
+    on_divergence: ``"raise"`` (stop the run with :class:`DivergenceError`) or ``"mask"`` (retire
+    the diverged member: its rows become NaN from that tick, its time goes to
+    ``trace.meta["diverged_at"]``, and the other members run on undisturbed).
     """
 
     control_rate: float = 200.0
@@ -46,6 +49,7 @@ class LoopConfig:
     saturation: float | tuple[float, ...] | None = None
     record_member: int = 0
     block: int = 200
+    on_divergence: str = "raise"
 
     @property
     def period_ns(self) -> int:
@@ -118,20 +122,42 @@ def run_loop(plant, controller, reference: Callable[[float], np.ndarray], cfg: L
         tr = buf.trace(controller.channel_names(), {"diverged_at": t, "wall_s": time.perf_counter() - wall0})
         raise DivergenceError(t, bad, state, reason, tr)
 
+    if cfg.on_divergence not in ("raise", "mask"):
+        raise ValueError(f"on_divergence must be 'raise' or 'mask', got {cfg.on_divergence!r}")
+    masking = cfg.on_divergence == "mask"
+    alive: np.ndarray | None = None                  # (N,) members still running (mask mode)
+    diverged_at: np.ndarray | None = None
+    reasons: dict[int, str] = {}
+
+    def diverge(k: int, t: float, bad: np.ndarray, meas: dict, u: np.ndarray | None, reason: str) -> None:
+        """Members ``bad`` (bool (N,)) diverged at t: raise, or retire them (mask mode)."""
+        new = bad & alive
+        if not new.any():
+            return
+        if not masking:
+            fail(k, t, meas, u, reason, member=int(np.flatnonzero(new)[0]))
+        idx = np.flatnonzero(new)
+        alive[idx] = False
+        diverged_at[idx] = t
+        for i in idx:
+            reasons[int(i)] = f"{reason} at t={t:.6g} s"
+        plant.retire(idx)
+
     t0 = 0.0
     _, meas = sense(t0)
     u_prev = controller.reset(t0, meas, reference(t0))
+    n_batch = u_prev.shape[0]
+    alive = np.ones(n_batch, dtype=bool)
+    diverged_at = np.full(n_batch, np.nan)
     delay = Delay(cfg.delay_ticks, u_prev) if cfg.delay_ticks else None
     plant.apply(sat(u_prev) if sat is not None else u_prev)
     for k in range(n_ticks + 1):
         t = period_ns * k / 1e9
         raw, meas = sense(t)
-        if not _finite_bounded(raw):
-            fail(k, t, raw, None, "non-finite or unbounded state")
+        diverge(k, t, ~_bounded_members(raw), raw, None, "non-finite or unbounded state")
         ref = reference(t)
         u_cmd = controller.update(t, meas, ref)
-        if not _finite_bounded({"u": u_cmd}):
-            fail(k, t, raw, u_cmd, "non-finite or unbounded control")
+        diverge(k, t, ~_bounded_members({"u": u_cmd}), raw, u_cmd, "non-finite or unbounded control")
         u = delay(u_cmd) if delay is not None else u_cmd
         if sat is not None:
             u = sat(u)
@@ -143,26 +169,47 @@ def run_loop(plant, controller, reference: Callable[[float], np.ndarray], cfg: L
             row["act"] = raw["act"]
         for name, v in controller.signals().items():
             row["ctrl/" + name] = v
+        if not alive.all():                          # retired members: NaN rows, zero command
+            row = {name: _masked(v, alive) for name, v in row.items()}
+            u = np.where(alive.reshape(-1, *([1] * (u.ndim - 1))), u, 0.0)
         buf.write(k, row)
         if recorder is not None and plant.model is not None:
             poses.append(plant.body_poses(cfg.record_member))
         if recorder is not None and buf.rows - flushed >= cfg.block:
             flush(buf.rows)
-        if k == n_ticks:
+        if k == n_ticks or not alive.any():
             break
         plant.apply(u if input_disturbance is None else u + input_disturbance(t))
         plant.advance(t, disturbance)
-        bad = plant.unstable_members()
-        if bad.size:   # MuJoCo reset the member: report the last state before the failing period
+        unstable = np.zeros(n_batch, dtype=bool)
+        unstable[plant.unstable_members()] = True
+        if unstable.any():   # MuJoCo reset the member: report the last state before the failing period
             t_next = period_ns * (k + 1) / 1e9
-            fail(k + 1, t_next, raw, u, f"MuJoCo found the simulation unstable after t={t:.6g} s "
-                 "and reset it; state shown at that time", member=int(bad[0]))
+            diverge(k + 1, t_next, unstable, raw, u, f"MuJoCo found the simulation unstable after t={t:.6g} s "
+                    "and reset it; state shown at that time")
     flush(buf.rows)
-    return buf.trace(controller.channel_names(), {"wall_s": time.perf_counter() - wall0})
+    meta = {"wall_s": time.perf_counter() - wall0}
+    if masking:
+        meta.update({"diverged_at": diverged_at, "diverged_reason": reasons})
+        if buf.rows < n_ticks + 1:                   # every member retired: the rest stays NaN
+            buf.rows = n_ticks + 1
+    return buf.trace(controller.channel_names(), meta)
 
 
-def _finite_bounded(values: dict[str, np.ndarray]) -> bool:
-    return all(np.all(np.abs(v) < DIVERGENCE_BOUND) for v in values.values())
+def _masked(v: np.ndarray, alive: np.ndarray) -> np.ndarray:
+    v = np.array(v, dtype=float)
+    v[~alive] = np.nan
+    return v
+
+
+def _bounded_members(values: dict[str, np.ndarray]) -> np.ndarray:
+    """(N,) True where every value of the member is finite and below DIVERGENCE_BOUND."""
+    ok = None
+    for v in values.values():
+        a = np.abs(np.asarray(v))
+        m = np.all((a < DIVERGENCE_BOUND).reshape(a.shape[0], -1), axis=1)
+        ok = m if ok is None else ok & m
+    return ok
 
 
 def _first_bad_member(meas: dict[str, np.ndarray], u: np.ndarray | None) -> int:

@@ -43,6 +43,8 @@ class StateSpacePlant:
         self.E = None if disturbance_matrix is None else np.asarray(disturbance_matrix, dtype=float)
         self.rtol, self.atol = rtol, atol
         self.u = np.zeros((self.n_batch, self._nu))
+        self._x0 = self.x.copy()
+        self._retired = np.zeros(self.n_batch, dtype=bool)
         self.model = None  # no MuJoCo scene
 
     @property
@@ -69,6 +71,8 @@ class StateSpacePlant:
         Each member is integrated by its own ``solve_ivp`` call, so its adaptive steps (and
         so its result, bit for bit) do not depend on the other members of the batch."""
         for i in range(self.n_batch):
+            if self._retired[i]:
+                continue
             u_i = self.u[i : i + 1]
 
             def rhs(t: float, y: np.ndarray, u_i=u_i) -> np.ndarray:
@@ -92,4 +96,10 @@ class StateSpacePlant:
         return type(p)(**vals)
 
     def unstable_members(self) -> np.ndarray:
-        return np.flatnonzero(~np.all(np.isfinite(self.x), axis=1))
+        return np.flatnonzero(~np.all(np.isfinite(self.x), axis=1) & ~self._retired)
+
+    def retire(self, members: np.ndarray) -> None:
+        """Take diverged members out of the run: held at their initial state, not integrated."""
+        idx = np.asarray(members, dtype=int)
+        self._retired[idx] = True
+        self.x[idx] = self._x0[idx]
