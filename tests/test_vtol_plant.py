@@ -67,7 +67,9 @@ def test_physical_linearization_equals_physical_model():
         Ap, Bp = vtol.physical_model(p)
         np.testing.assert_allclose(T @ A @ np.linalg.inv(T), Ap, rtol=1e-6, atol=1e-9)
         np.testing.assert_allclose(T @ B, Bp, rtol=1e-6)
-        assert np.all(np.abs(f0) < 1e-10)
+        # the trim is the nominal arm's: a moved counterweight leaves g m2 (l2_nominal - l2) unbalanced
+        imbalance = -G * 0.085 * (0.14 - p.l2) / vtol.pivot_inertia(p)
+        np.testing.assert_allclose(f0, [0.0, imbalance, 0.0], atol=1e-10)
     # and against the independent transcription of (A.1.5), (A.1.9) at the nominal l2
     t = TABLE
     A_ref = np.array([[0, 1, 0], [-t["k"] / t["j"], -t["b_v"] / t["j"], t["k_t"] / t["j"]],

@@ -143,9 +143,17 @@ def trim_current(params: VTOLParams = ACTUAL) -> float:
     return params.g * mass_moment(params) / params.k_t
 
 
+def nominal_trim_current(params: VTOLParams = ACTUAL) -> float:
+    """The trim current at the counterweight's nominal position l2_nominal [A]. The rig's trim
+    voltage V_eq = R_m i_eq is set for the nominal arm, and u is measured from it, so moving
+    the counterweight leaves the trim where it was: the changed gravity moment
+    g m2 (l2_nominal - l2) cos(theta) is a torque the controller has to reject."""
+    return trim_current(replace(params, l2=params.l2_nominal))
+
+
 def trim_voltage(params: VTOLParams = ACTUAL) -> float:
-    """V_eq = R_m i_eq [V], the motor voltage that u is measured from."""
-    return params.R_m * trim_current(params)
+    """V_eq = R_m i_eq(l2_nominal) [V], the motor voltage that u is measured from."""
+    return params.R_m * nominal_trim_current(params)
 
 
 def thesis_model() -> tuple[np.ndarray, np.ndarray]:
@@ -219,7 +227,7 @@ def build_model(params: VTOLParams = ACTUAL, timestep: float = TIMESTEP, integra
         joint.damping = [p.b_v, 0.0, 0.0]
         joint.stiffness = [p.k, 0.0, 0.0]
     act = spec.actuator("u")
-    bias = p.k_t * trim_current(p)
+    bias = p.k_t * nominal_trim_current(p)   # the trim torque of the nominal arm
     act.biasprm[:3] = [bias, 0.0, 0.0]
     if variant == "vtol":
         act.gainprm[0] = B_THESIS * p.j * p.scale_AB
@@ -257,7 +265,7 @@ class VTOLPlant(DisplaySpinPlant):
         force = self._uncertainty if np.any(self._fm_gain != 0) else None
         super().__init__(models, q0, qdot0, substeps, act0=act0, joints=("pitch",), generalized_force=force)
         self.variant = variant
-        self._i_eq = np.array([[trim_current(p)] for p in params])
+        self._i_eq = np.array([[nominal_trim_current(p)] for p in params])
         self._R = np.array([[p.R_m] for p in params])
         self._ga = np.array([[B_THESIS * p.j / p.k_t] for p in params])
 
