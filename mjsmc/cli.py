@@ -1,4 +1,4 @@
-"""Command line: ``mjsmc run``, ``mjsmc reproduce``, ``mjsmc list``.
+"""Command line: ``mjsmc run``, ``mjsmc reproduce``, ``mjsmc sweep``, ``mjsmc list``.
 
 Bad input prints one line naming the bad value and exits 2; a diverged simulation prints one
 line naming the time and state and exits 1 (a requested recording is still closed).
@@ -13,6 +13,9 @@ import sys
 import numpy as np
 
 from mjsmc.errors import ConfigError, DivergenceError
+
+
+SWEEP_TOOLS = ("export", "report", "replay")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -36,7 +39,48 @@ def _parser() -> argparse.ArgumentParser:
     rp.add_argument("table")
     rp.add_argument("--rrd-dir", default=None, help="write one recording per controller into this folder")
     rp.add_argument("--json", action="store_true")
+    sw = sub.add_parser("sweep", help="a parameter sweep into a resumable results file "
+                        "(also: sweep export|report|replay FILE ...)")
+    sw.add_argument("scenario", nargs="?", default=None, help="a scenario (or use --preset)")
+    sw.add_argument("--preset", default=None, help="a ready-made thesis sweep (see mjsmc list)")
+    sw.add_argument("--controller", default=None, help="NAME[,NAME...] (default: the scenario's proposed one)")
+    sw.add_argument("--duration", type=float, default=None, help="simulated seconds per run")
+    sw.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
+                    help="a fixed override for every run (repeatable)")
+    sw.add_argument("--grid", action="append", default=[], metavar="KEY=START:STOP:N",
+                    help="a grid axis (repeatable; Cartesian product); also KEY=a,b,c")
+    sw.add_argument("--random", action="append", default=[], metavar="KEY=DIST",
+                    help="a random axis: uniform(lo,hi), normal(mean,std), loguniform(lo,hi) (repeatable)")
+    sw.add_argument("--samples", type=int, default=None, help="random draws (with --random)")
+    sw.add_argument("--seed", type=int, default=0, help="seed of the random draws")
+    sw.add_argument("--out", default="sweep.sqlite", help="results file (SQLite); re-running resumes it")
+    sw.add_argument("--backend", default="local", help="local (process pool) or ray")
+    sw.add_argument("--address", default=None, help="an existing Ray cluster (--backend ray)")
+    sw.add_argument("--workers", type=int, default=None, help="processes (default: every core)")
+    sw.add_argument("--batch", type=int, default=64, help="plants stepped together per work unit")
+    sw.add_argument("--quiet", action="store_true", help="no progress bar")
     sub.add_parser("list", help="scenarios, controllers and reproducible tables")
+    return p
+
+
+def _sweep_tools_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="mjsmc sweep")
+    sub = p.add_subparsers(dest="tool", required=True, parser_class=_Parser)
+    e = sub.add_parser("export", help="the results as one flat table")
+    e.add_argument("file")
+    e.add_argument("--format", default="csv", help="csv or parquet")
+    e.add_argument("--out", default=None, help="default: FILE with the format's suffix")
+    r = sub.add_parser("report", help="success fractions with 95 % intervals, worst runs, robustness maps")
+    r.add_argument("file")
+    r.add_argument("--bound", type=float, default=None, help="tracking bound of a success (default: the scenario's)")
+    r.add_argument("--metric", default="max_error_after_transient", help="metric the bound applies to")
+    r.add_argument("--map-metric", default="iae", help="metric drawn in the maps")
+    r.add_argument("--plots", default=None, metavar="DIR", help="write PNG robustness maps here")
+    r.add_argument("--worst", type=int, default=5, help="worst runs listed per controller")
+    rp = sub.add_parser("replay", help="re-run one stored run into a recording")
+    rp.add_argument("file")
+    rp.add_argument("row", type=int, help="the run's id in the file")
+    rp.add_argument("--rrd", default=None, help="write a Rerun recording here (default: run-ID.rrd)")
     return p
 
 
@@ -86,9 +130,66 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
+def _cmd_sweep(args) -> int:
+    from mjsmc.overrides import parse_assignment
+    from mjsmc.sweep import make_spec, run_sweep
+    from mjsmc.sweep.presets import preset_spec
+
+    if args.preset is not None:
+        if args.scenario or args.grid or args.random:
+            raise ConfigError("--preset takes no scenario, --grid or --random")
+        spec = preset_spec(args.preset, args.sets, args.duration)
+    else:
+        if args.scenario is None:
+            raise ConfigError("sweep needs a SCENARIO or --preset NAME")
+        base = dict(parse_assignment(s) for s in args.sets)
+        if args.duration is not None:
+            base["loop.duration"] = args.duration
+        ctrls = [c.strip() for c in args.controller.split(",")] if args.controller else []
+        if any(not c for c in ctrls):
+            raise ConfigError(f"malformed --controller {args.controller!r}")
+        spec = make_spec(args.scenario, ctrls, base=base, grid=args.grid, random=args.random,
+                         samples=args.samples, seed=args.seed)
+    s = run_sweep(spec, args.out, backend=args.backend, workers=args.workers, batch_size=args.batch,
+                  address=args.address, progress=False if args.quiet else None)
+    state = "interrupted" if s.interrupted else "done"
+    print(f"sweep {state}: {s.ran} runs run, {s.skipped} already in {s.out}, {s.diverged} diverged, "
+          f"{s.total} in the sweep" + ("; re-run the same command to resume" if s.interrupted else ""))
+    return 130 if s.interrupted else 0
+
+
+def _cmd_sweep_tool(argv: list[str]) -> int:
+    args = _sweep_tools_parser().parse_args(argv)
+    if args.tool == "export":
+        from pathlib import Path
+
+        from mjsmc.sweep.export import export
+
+        out = args.out or str(Path(args.file).with_suffix("." + args.format))
+        n = export(args.file, out, args.format)
+        print(f"{n} rows written to {out}")
+    elif args.tool == "report":
+        from mjsmc.sweep.report import format_report, robustness_maps, summarize
+
+        if args.worst < 0:
+            raise ConfigError(f"--worst must be >= 0, got {args.worst}")
+        print(format_report(summarize(args.file, args.bound, args.metric, args.worst)))
+        if args.plots is not None:
+            for path in robustness_maps(args.file, args.plots, args.map_metric):
+                print(f"wrote {path}")
+    else:
+        from mjsmc.sweep.replay import replay
+
+        res, rrd = replay(args.file, args.row, args.rrd)
+        print(_fmt_metrics(res))
+        print(f"recording: {rrd}")
+    return 0
+
+
 def _cmd_list(args) -> int:
     from mjsmc.reproduce import TABLES
     from mjsmc.scenarios import SCENARIOS
+    from mjsmc.sweep.presets import PRESETS
 
     print("scenarios:")
     for s in SCENARIOS.values():
@@ -97,14 +198,20 @@ def _cmd_list(args) -> int:
     print("reproducible tables:")
     for t in TABLES.values():
         print(f"  {t.key:<20} {t.title}")
+    print("ready-made sweeps (mjsmc sweep --preset NAME):")
+    for name, pr in PRESETS.items():
+        print(f"  {name:<20} {pr.description}")
     return 0
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``mjsmc`` console script."""
     try:
+        argv = sys.argv[1:] if argv is None else list(argv)
+        if len(argv) >= 2 and argv[0] == "sweep" and argv[1] in SWEEP_TOOLS:
+            return _cmd_sweep_tool(argv[1:])
         args = _parser().parse_args(argv)
-        return {"run": _cmd_run, "reproduce": _cmd_reproduce, "list": _cmd_list}[args.command](args)
+        return {"run": _cmd_run, "reproduce": _cmd_reproduce, "sweep": _cmd_sweep, "list": _cmd_list}[args.command](args)
     except ConfigError as exc:
         print(f"mjsmc: error: {exc}", file=sys.stderr)
         return 2
