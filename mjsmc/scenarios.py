@@ -42,7 +42,8 @@ TWO_LINK = {
     "loop": {"control_rate": 200.0, "substeps": 20, "integrator": "RK4", "duration": 10.0,
              "noise_pos": 0.0, "noise_vel": 0.0, "noise_seed": 0, "quantization": 0.0,
              "delay_ticks": 0, "saturation": None},
-    "metrics": {"start": 0.0, "stop": 10.0, "step": 0.05, "transient": 2.0},
+    # success_bound: the sweeps' tracking bound on max |e| after the transient [rad], 0.01 rad = 0.57°
+    "metrics": {"start": 0.0, "stop": 10.0, "step": 0.05, "transient": 2.0, "success_bound": 0.01},
     "controllers": {
         "atsm": {"c": 45.0, "beta": 0.023, "p": 5, "q": 3, "K": 60.0, "gamma": [1.74, 1.45, 3.30],
                  "B0": [1.0, 1.0, 1.0], "epsilon": 0.01, "tau0": "equivalent", "derivative": "exact"},
@@ -60,7 +61,7 @@ TRIPLE_INTEGRATOR = {
     "disturbance": {"scale": 0.0},
     "loop": {"control_rate": 200.0, "duration": 10.0, "noise_pos": 0.0, "noise_vel": 0.0, "noise_seed": 0,
              "quantization": 0.0, "delay_ticks": 0, "saturation": None},
-    "metrics": {"start": 0.0, "stop": 10.0, "step": 0.05, "transient": 5.0},
+    "metrics": {"start": 0.0, "stop": 10.0, "step": 0.05, "transient": 5.0, "success_bound": 0.01},
     "controllers": {
         "atsm": {"c": [3.0, 2.0, 1.0], "beta": 1.0, "p": 5, "q": 3, "K": 15.0, "gamma": [1.51, 1.71],
                  "B0": [0.0, 0.0], "epsilon": 0.01, "derivative": "exact"},
@@ -88,7 +89,8 @@ def _trms_data(kind: tuple[str, str], amplitude: list[float], disturbance: float
         "loop": {"control_rate": 100.0, "substeps": 10, "integrator": "RK4", "duration": 50.0,
                  "noise_pos": 0.0, "noise_vel": 0.0, "noise_seed": 0, "quantization": 0.0,
                  "delay_ticks": 0, "saturation": None},
-        "metrics": {"start": 0.0, "stop": 50.0, "step": 0.05, "transient": 10.0, "band": 0.02},
+        # success_bound: max |e| after 10 s within 0.05 rad (2.9°) on yaw and pitch
+        "metrics": {"start": 0.0, "stop": 50.0, "step": 0.05, "transient": 10.0, "band": 0.02, "success_bound": 0.05},
         "controllers": {
             # sections 4.3.10-4.3.11; c_v, c_3v as the certificate (4.88) requires (thesis-notes 4-2)
             "asmc": {"c_h": [11.0, 7.0, 7.0], "kappa_h": 2.0, "k1_h": 1.0, "rate_h": 0.1, "T0_h": 0.7,
@@ -132,7 +134,9 @@ def _vtol_data(variant: str = "vtol", scale: float = 1.0) -> dict:
         # every tick (a 0.05 s grid would hide a first-order SMC's chattering from TV); band_abs:
         # ε/(κ c1) = 0.05/(0.25·5) = 0.04 rad, the residual |e| the dead zone of (4.22) permits
         # (|σ| < ε keeps |s| < ε/κ through ṡ + κs = σ, and s = c1 e + ė keeps |e| < |s|max/c1)
-        "metrics": {"start": 0.0, "stop": 30.0, "step": 0.001, "transient": 20.0, "band_abs": 0.04},
+        # success_bound: the band itself, max |e| after 20 s within 0.04 rad
+        "metrics": {"start": 0.0, "stop": 30.0, "step": 0.001, "transient": 20.0, "band_abs": 0.04,
+                    "success_bound": 0.04},
         "controllers": {
             # (4.22) with c = [5 1], κ = 0.25, k1 = 5, γ = 2 (T̂̇ = 0.5|σ|, T̂(0) = 0), dead zone 0.05;
             # ṡ from Levant (4.138) λ1 = 100, λ2 = 200; LESO ω0 = 6.5 (L of (4.142))
@@ -156,7 +160,8 @@ VTOL_AIRCRAFT = {
     "disturbance": {"scale": 0.0},
     "loop": {"control_rate": 1000.0, "duration": 20.0, "noise_pos": 0.0, "noise_vel": 0.0, "noise_seed": 0,
              "quantization": 0.0, "delay_ticks": 0, "saturation": None},
-    "metrics": {"start": 0.0, "stop": 20.0, "step": 0.05, "transient": 10.0},
+    # success_bound: every state within 0.1 after 10 s (the proposed controller's band, tests/test_vtol_aircraft.py)
+    "metrics": {"start": 0.0, "stop": 20.0, "step": 0.05, "transient": 10.0, "success_bound": 0.1},
     "controllers": {"proposed": {}, "wen-cheng": {}},       # thesis defaults live in the controllers
 }
 

@@ -203,9 +203,10 @@ def test_ray_backend_gives_the_same_rows_as_the_local_one(tmp_path):
 
 # --- the results file ---------------------------------------------------------------------------
 
-def _sweep_cmd(out: Path, n: int) -> list[str]:
+def _sweep_cmd(out: Path, n: int, workers: int = 1) -> list[str]:
     return [sys.executable, "-m", "mjsmc.cli", "sweep", "two-link", "--controller", "atsm", "--grid",
-            f"plant.m2=0.6:3.6:{n}", "--duration", "0.5", "--workers", "1", "--batch", "1", "--out", str(out), "--quiet"]
+            f"plant.m2=0.6:3.6:{n}", "--duration", "0.5", "--workers", str(workers), "--batch", "1", "--out", str(out),
+            "--quiet"]
 
 
 def _env() -> dict:
@@ -248,16 +249,18 @@ def test_a_sweep_killed_with_sigkill_resumes_to_exactly_the_uninterrupted_rows(t
 
 
 def test_ctrl_c_stops_cleanly_and_keeps_every_finished_run(tmp_path):
+    """Ctrl-C on a terminal signals the whole process group: the parent and its pool workers."""
     out = tmp_path / "s.sqlite"
-    proc = subprocess.Popen(_sweep_cmd(out, 30), env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(_sweep_cmd(out, 60, workers=2), env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
     _wait_rows(out, 2, proc)
-    proc.send_signal(signal.SIGINT)
+    os.killpg(proc.pid, signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 130, stderr
     assert "interrupted" in stdout and "Traceback" not in stderr
     with ResultsDB(out, create=False) as db:
         rows = db.rows()
-    assert 2 <= len(rows) < 30 and all(r["metrics"] is not None for r in rows)
+    assert 2 <= len(rows) < 60 and all(r["metrics"] is not None for r in rows)
 
 
 def test_rows_carry_parameters_seed_metrics_and_version(tmp_path):
@@ -319,3 +322,37 @@ def test_presets_build_valid_sweeps():
         assert len(spec.runs()) == len(spec.controllers) * len(spec.points()) > 0
     with pytest.raises(ConfigError, match="nope"):
         preset_spec("nope")
+
+
+def _first_numeric_plant_key(scn) -> str:
+    return next(f"plant.{k}" for k, v in scn.data["plant"].items() if isinstance(v, float) and v > 0)
+
+
+@pytest.mark.parametrize("name", sorted(__import__("mjsmc.scenarios", fromlist=["SCENARIOS"]).SCENARIOS))
+def test_every_scenario_can_be_swept_over_a_plant_parameter(tmp_path, name):
+    from mjsmc.scenarios import get_scenario
+
+    scn = get_scenario(name)
+    key = _first_numeric_plant_key(scn)
+    v = scn.data["plant"][key.split(".", 1)[1]]
+    spec = make_spec(name, list(scn.controllers), base={"loop.duration": 0.1}, grid=[f"{key}={v},{1.1 * v}"])
+    s = run_sweep(spec, tmp_path / "s.sqlite", workers=1, progress=False)
+    assert s.ran == 2 * len(scn.controllers) and s.diverged == 0
+    with ResultsDB(tmp_path / "s.sqlite", create=False) as db:
+        rows = db.rows()
+    assert all(np.isfinite(r["metrics"]["iae"]).all() for r in rows)
+    for r in rows[1::2]:       # the batched member with the changed parameter is its single run
+        single = mjsmc.run(name, r["controller"], r["overrides"])
+        assert r["metrics"]["iae"] == single.metrics["iae"][0].tolist()
+
+
+def test_cli_report_and_export_of_a_sweep(capsys, tmp_path):
+    out = tmp_path / "s.sqlite"
+    assert _cli(capsys, "sweep", "two-link", "--controller", "atsm,feng", "--grid", "plant.m2=1.2,2.4,3.6",
+                "--duration", "2", "--workers", "1", "--out", str(out), "--quiet")[0] == 0
+    code, stdout, _ = _cli(capsys, "sweep", "report", str(out))
+    assert code == 0 and "atsm" in stdout and "feng" in stdout and "0.01" in stdout    # the stated bound
+    code, stdout, _ = _cli(capsys, "sweep", "export", str(out), "--format", "csv")
+    assert code == 0 and "6 rows" in stdout and (tmp_path / "s.csv").stat().st_size > 0
+    code, _, err = _cli(capsys, "sweep", "export", str(out), "--format", "xlsx")
+    assert code == 2 and "xlsx" in err

@@ -87,9 +87,12 @@ def dynamics(t: float, x: np.ndarray, u: np.ndarray, params: VTOLParams = VTOLPa
     """ẋ of (4.90) for a batch: x (N, 4), u (N, 2) -> (N, 4)."""
     x = np.asarray(x, dtype=float)
     v = np.asarray(u, dtype=float)
-    if params.matched:
-        v = v + params.matched * xi(t, x)
+    # the scales may be per-member arrays (N,) in a batch, or scalars
+    matched = np.reshape(np.asarray(params.matched, dtype=float), (-1, 1))
+    mismatched = np.reshape(np.asarray(params.mismatched, dtype=float), (-1, 1))
+    if np.any(matched):
+        v = v + matched * xi(t, x)
     xdot = _rows_times(x, A) + _rows_times(v, B)
-    if params.mismatched:
-        xdot = xdot + params.mismatched * p(t, x)
+    if np.any(mismatched):
+        xdot = xdot + mismatched * p(t, x)
     return xdot

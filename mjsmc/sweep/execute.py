@@ -150,17 +150,25 @@ def _local(units: Sequence[WorkUnit], workers: int, on_result: Callable) -> None
 
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")       # one core per worker process
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"))
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"), initializer=_ignore_sigint)
     try:
         futures = {pool.submit(run_unit, u): u for u in units}
         for fut in as_completed(futures):
             on_result(futures[fut], fut.result())
-    except BaseException:
+    except BaseException:                    # Ctrl-C (or a failure): stop the workers now
+        procs = list((getattr(pool, "_processes", None) or {}).values())
         pool.shutdown(wait=False, cancel_futures=True)
-        for p in list(getattr(pool, "_processes", {}).values()):
+        for p in procs:
             p.terminate()
         raise
     pool.shutdown()
+
+
+def _ignore_sigint() -> None:
+    """Worker initializer: Ctrl-C goes to the parent, which stops the pool cleanly."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _ray(units: Sequence[WorkUnit], workers: int, address: str | None, on_result: Callable) -> None:
