@@ -3,8 +3,10 @@
 * ``arm-masses``: the two-link arm (section 5.4.2) with the actual m1, m2 from 0.5x to 3x the
   controller's nominal 0.4 / 1.2 kg, for the ATSM, Feng's NTSM and Defoort's controller.
 * ``vtol-scale``: the VTOL's 25 % change of section 4.5 (Fig. 4.20) widened to a sweep of the
-  actual (4.140) scale 0.5x-2x and the counterweight position 0.10-0.18 m, for the thesis's
-  adaptive SMC and the first-order SMC on the same surface.
+  actual (4.140) scale 0.5x-2x and the counterweight position 0.125-0.15 m in 5 mm steps
+  (nominal 0.14; beyond 0.152 m the counterweight side outweighs the fan and the horizontal
+  cannot be held; the trim stays the nominal arm's), for the
+  thesis's adaptive SMC and the first-order SMC on the same surface.
 * ``trms-motors``: the TRMS step (Table 4.2) with the actual motor time constants T_mr, T_tr
   at 0.5x, 1x, 2x each and the thrust scale S_f (it multiplies both thrusts in (4.26)) at
   0.8x, 1x, 1.2x, adaptive SMC vs PID; the controllers keep the nominal model.
@@ -44,9 +46,9 @@ PRESETS: dict[str, Preset] = {
         "two-link", ("atsm", "feng", "defoort"),
         (_grid("plant.m1", np.linspace(0.2, 1.2, 6)), _grid("plant.m2", np.linspace(0.6, 3.6, 6)))),
     "vtol-scale": Preset(
-        "VTOL, actual (4.140) scale 0.5x-2x x counterweight l2 0.10-0.18 m (7 x 5); asmc, smc1",
+        "VTOL, actual (4.140) scale 0.5x-2x x counterweight l2 0.125-0.15 m (7 x 6); asmc, smc1",
         "vtol", ("asmc", "smc1"),
-        (_grid("plant.scale_AB", np.linspace(0.5, 2.0, 7)), _grid("plant.l2", np.linspace(0.10, 0.18, 5)))),
+        (_grid("plant.scale_AB", np.linspace(0.5, 2.0, 7)), _grid("plant.l2", np.linspace(0.125, 0.15, 6)))),
     "trms-motors": Preset(
         "TRMS step, actual motor time constants T_mr, T_tr x0.5-2 and thrust scale S_f x0.8-1.2 (3 x 3 x 3); asmc, pid",
         "trms-step", ("asmc", "pid"),
