@@ -24,14 +24,20 @@ def parse_value(text: str) -> Any:
         raise ConfigError(f"malformed value {text!r}: expected a number, a list, or a name") from None
 
 
-def parse_assignment(item: str) -> tuple[str, Any]:
-    """``KEY=VALUE`` -> (key, parsed value)."""
+def split_assignment(item: str, flag: str = "--set", expect: str = "KEY=VALUE") -> tuple[str, str]:
+    """``KEY=TEXT`` -> (key, stripped text); a malformed item names ``flag`` and the form."""
     if "=" not in item:
-        raise ConfigError(f"malformed --set {item!r}: expected KEY=VALUE")
+        raise ConfigError(f"malformed {flag} {item!r}: expected {expect}")
     key, value = item.split("=", 1)
     key = key.strip()
     if not key:
-        raise ConfigError(f"malformed --set {item!r}: empty key")
+        raise ConfigError(f"malformed {flag} {item!r}: empty key")
+    return key, value.strip()
+
+
+def parse_assignment(item: str) -> tuple[str, Any]:
+    """``KEY=VALUE`` -> (key, parsed value)."""
+    key, value = split_assignment(item)
     return key, parse_value(value)
 
 

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from mjsmc.errors import ConfigError
-from mjsmc.overrides import parse_value
+from mjsmc.overrides import parse_value, split_assignment
 
 DISTRIBUTIONS = ("uniform", "normal", "loguniform")
 _DIST = re.compile(r"^\s*([a-z_]+)\s*\(\s*([^,()]+)\s*,\s*([^,()]+)\s*\)\s*$")
@@ -135,13 +135,7 @@ def _number(text: str, what: str) -> float | int:
 
 
 def _split(item: str, flag: str) -> tuple[str, str]:
-    if "=" not in item:
-        raise ConfigError(f"malformed {flag} {item!r}: expected KEY=...")
-    key, rhs = item.split("=", 1)
-    key = key.strip()
-    if not key:
-        raise ConfigError(f"malformed {flag} {item!r}: empty key")
-    return key, rhs.strip()
+    return split_assignment(item, flag, "KEY=...")
 
 
 def parse_grid(item: str) -> GridAxis:
