@@ -169,7 +169,8 @@ def _cmd_sweep_tool(argv: list[str]) -> int:
         n = export(args.file, out, args.format)
         print(f"{n} rows written to {out}")
     elif args.tool == "report":
-        from mjsmc.sweep.report import format_report, robustness_maps, summarize
+        from mjsmc.sweep.maps import robustness_maps
+        from mjsmc.sweep.report import format_report, summarize
 
         if args.worst < 0:
             raise ConfigError(f"--worst must be >= 0, got {args.worst}")

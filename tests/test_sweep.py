@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import json
 import os
 import signal
 import sqlite3
@@ -21,7 +20,7 @@ from mjsmc.errors import ConfigError
 from mjsmc.loop import LoopConfig, run_loop
 from mjsmc.signals import ConstantReference
 from mjsmc.statespace import StateSpacePlant
-from mjsmc.sweep import make_spec, parse_grid, parse_random, run_sweep
+from mjsmc.sweep import make_spec, parse_grid, run_sweep
 from mjsmc.sweep.db import ResultsDB
 from mjsmc.sweep.execute import plan_units
 from mjsmc.sweep.progress import Progress

@@ -15,11 +15,11 @@ from mjsmc.errors import ConfigError
 from mjsmc.scenarios import get_scenario
 from mjsmc.sweep.db import ResultsDB
 from mjsmc.sweep.export import export, read_table
+from mjsmc.sweep.maps import robustness_maps
 from mjsmc.sweep.report import (
     FALLBACK_BOUND,
     default_bound,
     format_report,
-    robustness_maps,
     success,
     summarize,
     wilson_interval,

@@ -54,7 +54,7 @@ def _l1(A: np.ndarray, b: np.ndarray, i: int, horizon: float = 4.0) -> float:
 def _leso_bounds(res, b0: float, t_eval: np.ndarray):
     """Per test instant, the bound on |x1 − ẑ1|, |x2 − ẑ2|, |f − ẑf| and the actual errors."""
     tr = res.trace
-    t, h = tr.t, tr.t[1] - tr.t[0]
+    h = tr.t[1] - tr.t[0]
     x1, x2, u = tr["q"][:, 0, 0], tr["qdot"][:, 0, 0], tr["u"][:, 0, 0]
     f_bar = np.diff(x2) / h - b0 * u[:-1]               # f averaged over [t_k, t_k+1): ẍ − b0 u
     f_dot = np.diff(f_bar) / h
