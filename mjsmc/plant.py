@@ -29,6 +29,12 @@ step and held, and the function may look ahead over ``dt`` (the TRMS's returns i
 average over the step on predicted states, which makes the hold second order)."""
 
 
+BATCH_THREADS = 0
+"""Threads of each ``mujoco.batch.Batch`` (0: MuJoCo's choice, up to every core for a large
+batch). Sweep workers set 1, so that K worker processes share K cores without
+oversubscription; the thread count does not change results."""
+
+
 class MujocoPlant:
     """A batch of MuJoCo simulations of one plant structure.
 
@@ -57,7 +63,7 @@ class MujocoPlant:
         self.n_batch = len(self.models)
         self.substeps = int(substeps)
         self.dt = float(self.model.opt.timestep)
-        self._batch = mujoco.batch.Batch(self.model, nsim=self.n_batch)
+        self._batch = mujoco.batch.Batch(self.model, nsim=self.n_batch, nthread=BATCH_THREADS)
         if self.n_batch > 1 or models[0] is not self.model:
             self._batch.set_models(self.models)
         self._qpos = self._batch.bind("qpos")

@@ -105,8 +105,21 @@ def _clean(v: Any) -> Any:
     return v if math.isfinite(v) else None
 
 
-def run_unit(unit: WorkUnit) -> list[dict[str, Any]]:
-    """Run one work unit; one result row per member (metrics None for a diverged member)."""
+def run_unit(unit: WorkUnit, threads: int = 0) -> list[dict[str, Any]]:
+    """Run one work unit; one result row per member (metrics None for a diverged member).
+
+    ``threads``: MuJoCo batch threads (0: MuJoCo's choice; pool and Ray workers pass 1)."""
+    from mjsmc import plant as plant_mod
+
+    saved = plant_mod.BATCH_THREADS
+    plant_mod.BATCH_THREADS = int(threads)
+    try:
+        return _run_unit(unit)
+    finally:
+        plant_mod.BATCH_THREADS = saved
+
+
+def _run_unit(unit: WorkUnit) -> list[dict[str, Any]]:
     from mjsmc.api import _loop_config, compute_metrics, scenario_data
     from mjsmc.loop import run_loop
     from mjsmc.scenarios import get_scenario
@@ -152,7 +165,7 @@ def _local(units: Sequence[WorkUnit], workers: int, on_result: Callable) -> None
         os.environ.setdefault(var, "1")       # one core per worker process
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"), initializer=_ignore_sigint)
     try:
-        futures = {pool.submit(run_unit, u): u for u in units}
+        futures = {pool.submit(run_unit, u, 1): u for u in units}   # one core per worker
         for fut in as_completed(futures):
             on_result(futures[fut], fut.result())
     except BaseException:                    # Ctrl-C (or a failure): stop the workers now
@@ -181,7 +194,7 @@ def _ray(units: Sequence[WorkUnit], workers: int, address: str | None, on_result
         kw = {"address": address} if address else {"num_cpus": workers}
         ray.init(include_dashboard=False, log_to_driver=False, configure_logging=False, **kw)
     remote = ray.remote(num_cpus=1)(run_unit)
-    pending = {remote.remote(u): u for u in units}
+    pending = {remote.remote(u, 1): u for u in units}            # one core per task
     try:
         while pending:
             done, _ = ray.wait(list(pending), num_returns=1)
