@@ -70,6 +70,44 @@ TRIPLE_INTEGRATOR = {
 }
 
 
+# Section 3.4.1: the triple integrator (3.26) under the adaptive integral SMC
+INTEGRAL_TRIPLE = {
+    "plant": {"a": 1.0, "omega": 10.0},                   # p(x) = sin(10 x1) of (3.26)
+    "nominal": {},
+    "initial": {"x": [1.0, 0.0, -1.0]},
+    "reference": {"value": [0.0, 0.0, 0.0]},
+    "disturbance": {"scale": 0.0},
+    # 200 Hz = the thesis's fixed step 0.005 s (section 3.4: ODE5 at 0.005 s)
+    "loop": {"control_rate": 200.0, "duration": 10.0, "noise_pos": 0.0, "noise_vel": 0.0, "noise_seed": 0,
+             "quantization": 0.0, "delay_ticks": 0, "saturation": None},
+    # success_bound: within half the initial |x1(0)| = 1 after 5 s (the nominal chain's slowest mode decays at 0.25/s)
+    "metrics": {"start": 0.0, "stop": 10.0, "step": 0.05, "transient": 5.0, "success_bound": 0.5},
+    "controllers": {
+        # k = (1, 1.5, 1.5) of (3.9), exponents (1/2, 3/5, 3/4) by Theorem 3.1 from α3 = 3/4 (Defoort
+        # et al.'s [62] choice, notes 3-5); κ = 2 (3.17); T̂̇ = 0.8|σ|, T̂(0) = 0.5 (3.23); ε = 0.01 (not
+        # given, notes 3-7)
+        "adaptive-ism": {"k": [1.0, 1.5, 1.5], "kappa": 2.0, "nu": 0.8, "T0": 0.5, "epsilon": 0.01},
+        # Defoort et al.'s ISM (3.13), G = 1.5 > |p| = 1
+        "defoort-ism": {"k": [1.0, 1.5, 1.5], "G": 1.5},
+    },
+}
+
+
+def _build_integral_triple(members: list[dict], controller: str, gains: dict) -> Built:
+    from controllers.integral import AdaptiveIntegralSMC, ChainModel, IntegralSMC
+
+    d0 = members[0]
+    h, _ = _loop_timing(d0["loop"])
+    params = _per_member_params(ti.TripleIntegratorParams, members)
+    x0 = np.stack([_vector(d["initial"], "x", 3, "initial") for d in members])
+    plant = StateSpacePlant(ti.dynamics, x0, 1, params, h)
+    model = ChainModel(3)                                   # the nominal chain: a = 0, b = 1
+    ctrl = (AdaptiveIntegralSMC if controller == "adaptive-ism" else IntegralSMC)(h, model, **gains)
+    reference = ConstantReference(tuple(d0["reference"]["value"]))
+    views = {"state x": ["q"], "input u": ["u"], "s and σ": ["ctrl/s", "ctrl/sigma"], "adaptive gain T̂": ["ctrl/T_hat"]}
+    return Built(plant, ctrl, reference, None, d0["loop"], d0["metrics"], views)
+
+
 # ---------------------------------------------------------------------------------------------
 # Section 4.3: the twin rotor MIMO system
 
@@ -404,6 +442,10 @@ SCENARIOS: dict[str, Scenario] = {
                               ("x1", "x2", "x3", "x4")),
     "triple-integrator": Scenario("triple-integrator", "5.3", "triple integrator (5.21) with p(x) = 7 sin(10 x1), x(0) = [1, 0, -1]",
                                   TRIPLE_INTEGRATOR, ("atsm", "defoort"), "atsm", _build_triple_integrator, ("x1", "x2", "x3")),
+    "integral-triple": Scenario("integral-triple", "3.4.1", "triple integrator (3.26) with p(x) = sin(10 x1), x(0) = [1, 0, -1]: "
+                                "adaptive integral SMC (3.22) vs Defoort's ISM (3.13)",
+                                INTEGRAL_TRIPLE, ("adaptive-ism", "defoort-ism"), "adaptive-ism", _build_integral_triple,
+                                ("x1", "x2", "x3")),
 }
 
 

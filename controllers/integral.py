@@ -1,0 +1,166 @@
+"""Integral sliding mode control of thesis Chapter 3 on an integrator chain, batched.
+
+The plant in the regular form (3.7): ż_i = z_{i+1} (i < n), ż_n = a(z) + b(z) u + ΔF(z, t).
+
+- Nominal finite-time control (3.9): w_nom(z) = −Σ k_i sign(z_i)|z_i|^{α_i}, the exponents by
+  Theorem 3.1's recursion α_{i−1} = α_i α_{i+1}/(2α_{i+1} − α_i), α_{n+1} = 1
+  (:func:`controllers.twisting.defoort_exponents`).
+- Integral sliding surface (3.10): s = z_n − z_n(0) − ∫ w_nom dt, so ṡ = ż_n − w_nom (3.11).
+- :class:`IntegralSMC` (``defoort``, Defoort et al.'s ISM, (3.13)):
+  u = b⁻¹(−a + w_nom − G sign s).
+- :class:`AdaptiveIntegralSMC` (the proposed law, (3.17), (3.22), (3.25)): σ = ṡ + κ s and
+  u̇ = −b⁻¹{ȧ + ḃ u − ẇ_nom + κ(ż_n − w_nom) + T̂ sign σ}, T̂̇ = ν|σ| outside |σ| < ε;
+  u is the integral of u̇ at the control rate, so it is continuous. (3.22) prints "b̄(z)u" where
+  (3.21) and the derivation (3.15) have ḃ(z)u: the dot is lost in the extraction (notes 3-6).
+
+The time derivatives ȧ, ḃ, ẇ_nom are backward differences over one control period (what a
+sampled implementation has; the thesis's Simulink model is not described), zero at the first
+tick. The nominal model (a, b) is the controller's, never the plant's: :class:`ChainModel`.
+Measurements: ``x`` (N, n) and ``xdot`` (N, n) of a state-space plant whose state is z.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from controllers.base import Controller, spow
+from controllers.twisting import defoort_exponents
+from mjsmc.errors import ConfigError
+
+
+@dataclass(frozen=True)
+class ChainModel:
+    """The controller's nominal ż_n = a(z) + b(z) u of an n-chain: a pure chain by default
+    (a = 0, b = b0). Subclass and override ``a``/``b`` for a nonlinear nominal model."""
+
+    n: int
+    b0: float = 1.0
+
+    def a(self, z: np.ndarray) -> np.ndarray:
+        return np.zeros(z.shape[0])
+
+    def b(self, z: np.ndarray) -> np.ndarray:
+        return np.full(z.shape[0], self.b0)
+
+
+def _check(name: str, k, alpha, n: int) -> tuple[np.ndarray, np.ndarray]:
+    k = np.asarray(k, dtype=float).reshape(-1)
+    if k.shape != (n,) or not np.all(np.isfinite(k)) or np.any(k <= 0):
+        raise ConfigError(f"{name}.k must be {n} positive gains, got {k.tolist()}")
+    a = defoort_exponents(0.75, n) if alpha is None else np.asarray(alpha, dtype=float).reshape(-1)
+    if a.shape != (n,) or np.any(a <= 0) or np.any(a >= 1):
+        raise ConfigError(f"{name}.alpha must be {n} exponents in (0, 1), got {a.tolist()}")
+    return k, a
+
+
+class _ChainISM(Controller):
+    """Shared part: the nominal control (3.9) and the integral surface (3.10)."""
+
+    name = "ism"
+
+    def __init__(self, dt: float, model: ChainModel, k, alpha=None) -> None:
+        super().__init__(dt)
+        self.model = model
+        self.k, self.alpha = _check(self.name, k, alpha, model.n)
+        self._sig: dict[str, np.ndarray] = {}
+
+    def w_nom(self, z: np.ndarray) -> np.ndarray:
+        """(3.9): −Σ k_i sign(z_i)|z_i|^{α_i}, (N,)."""
+        return -np.sum(self.k * spow(z, self.alpha), axis=1)
+
+    def _z(self, meas: dict[str, np.ndarray], ref) -> tuple[np.ndarray, np.ndarray]:
+        r = np.asarray(ref[0], dtype=float)
+        z = meas["x"] - r
+        return z, meas["xdot"][:, -1]
+
+    def _reset_surface(self, z: np.ndarray) -> None:
+        self.zn0 = z[:, -1].copy()
+        self.I = np.zeros(z.shape[0])                 # ∫ w_nom dt
+        self.w_prev = None
+
+    def _surface(self, z: np.ndarray, w: np.ndarray) -> np.ndarray:
+        return z[:, -1] - self.zn0 - self.I              # (3.10)
+
+    def _advance_integral(self, w: np.ndarray) -> None:
+        self.I = self.I + self.dt * w
+
+    def signals(self) -> dict[str, np.ndarray]:
+        return {k: v[:, None] for k, v in self._sig.items()}
+
+
+class IntegralSMC(_ChainISM):
+    """Defoort et al.'s integral SMC (3.13): u = b⁻¹(−a + w_nom − G sign s); G > |ΔF| rejects
+    the matched uncertainty, with the discontinuity on u itself (chattering)."""
+
+    name = "defoort"
+
+    def __init__(self, dt: float, model: ChainModel, *, k, G: float, alpha=None) -> None:
+        super().__init__(dt, model, k, alpha)
+        if not (np.isfinite(G) and G >= 0):
+            raise ConfigError(f"defoort.G must be >= 0, got {G!r}")
+        self.G = float(G)
+
+    def reset(self, t: float, meas, ref) -> np.ndarray:
+        z, _ = self._z(meas, ref)
+        self._reset_surface(z)
+        return self.update(t, meas, ref, first=True)
+
+    def update(self, t: float, meas, ref, first: bool = False) -> np.ndarray:
+        z, _ = self._z(meas, ref)
+        w = self.w_nom(z)
+        s = self._surface(z, w)
+        u = (-self.model.a(z) + w - self.G * np.sign(s)) / self.model.b(z)     # (3.13)
+        if not first:
+            self._advance_integral(w)
+        self._sig = {"s": s, "w_nom": w}
+        return u[:, None]
+
+
+class AdaptiveIntegralSMC(_ChainISM):
+    """The proposed adaptive integral chattering-free SMC (3.17), (3.22), (3.25).
+
+    Parameters: k, alpha (3.9); kappa (3.17); nu [1/s per unit |σ|] the adaptation rate (3.23);
+    T0 = T̂(0); epsilon the dead zone (3.25); u0 the initial control.
+    """
+
+    name = "adaptive-ism"
+
+    def __init__(self, dt: float, model: ChainModel, *, k, kappa: float, nu: float, T0: float = 0.0,
+                 epsilon: float = 0.0, u0: float = 0.0, alpha=None) -> None:
+        super().__init__(dt, model, k, alpha)
+        for key, v in (("kappa", kappa), ("nu", nu), ("T0", T0), ("epsilon", epsilon)):
+            if not (np.isfinite(v) and v >= 0):
+                raise ConfigError(f"adaptive-ism.{key} must be >= 0, got {v!r}")
+        self.kappa, self.nu, self.T0, self.eps, self.u0 = float(kappa), float(nu), float(T0), float(epsilon), float(u0)
+
+    def reset(self, t: float, meas, ref) -> np.ndarray:
+        z, _ = self._z(meas, ref)
+        nb = z.shape[0]
+        self._reset_surface(z)
+        self.T = np.full(nb, self.T0)
+        self.u = np.full(nb, self.u0)
+        self._prev = None
+        self._sig = {}
+        return self.u[:, None].copy()
+
+    def update(self, t: float, meas, ref) -> np.ndarray:
+        z, zn_dot = self._z(meas, ref)
+        w = self.w_nom(z)
+        a, b = self.model.a(z), self.model.b(z)
+        s = self._surface(z, w)
+        sdot = zn_dot - w                                 # (3.11)
+        sigma = sdot + self.kappa * s                     # (3.17)
+        if self._prev is None:
+            a_dot = b_dot = w_dot = np.zeros_like(w)
+        else:
+            a0, b0, w0 = self._prev
+            a_dot, b_dot, w_dot = (a - a0) / self.dt, (b - b0) / self.dt, (w - w0) / self.dt
+        self._prev = (a, b, w)
+        udot = -(a_dot + b_dot * self.u - w_dot + self.kappa * sdot + self.T * np.sign(sigma)) / b   # (3.22)
+        self._sig = {"s": s, "sigma": sigma, "T_hat": self.T.copy(), "w_nom": w}
+        self.T = self.T + self.dt * self.nu * np.abs(sigma) * (np.abs(sigma) >= self.eps)   # (3.23), (3.25)
+        self._advance_integral(w)
+        self.u = self.u + self.dt * udot
+        return self.u[:, None].copy()

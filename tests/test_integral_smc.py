@@ -1,0 +1,85 @@
+"""Chapter 3's integral SMC on the triple integrator (3.26): the nominal control's exponents,
+the ISM surface bound, chattering of (3.13) against the adaptive law (3.22), and batching."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import mjsmc
+from controllers.integral import AdaptiveIntegralSMC, ChainModel, IntegralSMC
+from controllers.twisting import defoort_exponents
+from mjsmc.errors import ConfigError
+from mjsmc.metrics import tv
+
+H = 0.005
+
+
+def test_exponents_satisfy_theorem_3_1_and_the_printed_pendulum_pair_does_not():
+    a = defoort_exponents(0.75, 3)
+    np.testing.assert_allclose(a, [0.5, 0.6, 0.75], rtol=1e-12)
+    ext = np.append(a, 1.0)
+    for i in range(1, 3):     # α_{i-1} = α_i α_{i+1} / (2 α_{i+1} − α_i)
+        assert ext[i - 1] == pytest.approx(ext[i] * ext[i + 1] / (2 * ext[i + 1] - ext[i]), rel=1e-12)
+    # section 3.4.2 prints α1 = 3/4, α2 = 3/5 for n = 2; the recursion gives α1 = 3/5 from α2 = 3/4
+    assert 0.6 * 1.0 / (2 * 1.0 - 0.6) != pytest.approx(0.75)
+    np.testing.assert_allclose(defoort_exponents(0.75, 2), [0.6, 0.75], rtol=1e-12)
+
+
+def test_nominal_control_is_3_9():
+    c = IntegralSMC(H, ChainModel(3), k=[1.0, 1.5, 1.5], G=1.5)
+    z = np.array([[0.3, -0.2, 0.1], [-1.0, 0.0, 2.0]])
+    ref = -(1.0 * np.sign(z[:, 0]) * np.abs(z[:, 0]) ** 0.5 + 1.5 * np.sign(z[:, 1]) * np.abs(z[:, 1]) ** 0.6
+            + 1.5 * np.sign(z[:, 2]) * np.abs(z[:, 2]) ** 0.75)
+    np.testing.assert_allclose(c.w_nom(z), ref, rtol=1e-14)
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return {c: mjsmc.run("integral-triple", c) for c in ("adaptive-ism", "defoort-ism")}
+
+
+def test_defoort_ism_holds_its_surface_within_one_sampling_step(runs):
+    """ṡ = p(x) − G sign s with |p| <= 1 < G = 1.5 and s(0) = 0: sampled at h, |s| cannot leave
+    (G + max|p|) h = 0.0125."""
+    s = runs["defoort-ism"].trace["ctrl/s"][:, 0, 0]
+    assert s[0] == 0.0 and np.max(np.abs(s)) <= (1.5 + 1.0) * H
+
+
+def test_adaptive_integral_control_is_smooth_where_3_13_chatters(runs):
+    tv_a = tv(runs["adaptive-ism"].trace["u"][:, 0, 0])
+    tv_d = tv(runs["defoort-ism"].trace["u"][:, 0, 0])
+    assert tv_a < 0.1 * tv_d
+    # u is the integral of u̇: per-tick steps are h |u̇|, small; (3.13) jumps by about 2G per switch
+    assert np.max(np.abs(np.diff(runs["adaptive-ism"].trace["u"][:, 0, 0]))) < 0.1
+    assert np.max(np.abs(np.diff(runs["defoort-ism"].trace["u"][:, 0, 0]))) > 2.0
+
+
+def test_adaptive_gain_grows_only_outside_the_dead_zone(runs):
+    tr = runs["adaptive-ism"].trace
+    T, sig = tr["ctrl/T_hat"][:, 0, 0], tr["ctrl/sigma"][:, 0, 0]
+    dT = np.diff(T)
+    assert T[0] == 0.5 and np.all(dT >= 0)
+    np.testing.assert_allclose(dT, H * 0.8 * np.abs(sig[:-1]) * (np.abs(sig[:-1]) >= 0.01), rtol=1e-9, atol=1e-15)
+
+
+def test_both_controllers_bring_the_state_down_from_x0(runs):
+    for r in runs.values():
+        x = r.trace["q"][:, 0]
+        assert np.linalg.norm(x[-1]) < 0.2 * np.linalg.norm(x[0])
+
+
+def test_batch_equals_single_runs():
+    o = {"loop.duration": 2.0}
+    members = [{"plant.a": 1.0}, {"plant.a": 0.5}, {"initial.x": [0.5, 0.0, 0.0]}]
+    for c in ("adaptive-ism", "defoort-ism"):
+        batch = mjsmc.run_batch("integral-triple", c, members=members, overrides=o)
+        for i, m in enumerate(members):
+            single = mjsmc.run("integral-triple", c, overrides={**o, **m})
+            np.testing.assert_array_equal(batch.trace["u"][:, i], single.trace["u"][:, 0])
+
+
+@pytest.mark.parametrize("kw", [{"k": [1.0, 1.5]}, {"k": [1.0, -1.5, 1.5]}, {"alpha": [0.5, 0.6, 1.2]}])
+def test_bad_gains_are_rejected_with_the_value(kw):
+    with pytest.raises(ConfigError):
+        IntegralSMC(H, ChainModel(3), **{"k": [1.0, 1.5, 1.5], "G": 1.5, **kw})
