@@ -1,0 +1,75 @@
+"""Triple integrators of thesis sections 3.4.1 (eq. 3.26) and 6.2.5 (eq. 6.43).
+
+Both are the chain of :mod:`mjsmc.plants.triple_integrator` (5.21),
+ẋ1 = x2, ẋ2 = x3, ẋ3 = u + p(x), y = x1, taken from Defoort et al. [62], but with a
+different perturbation amplitude:
+
+(5.21)  p(x) = 7 sin(10 x1)     (triple_integrator.py, not repeated here)
+(3.26)  p(x) = sin(10 x1),  x(0) = [1, 0, −1]ᵀ; simulated with ODE5, fixed step 0.005 s (3.4)
+(6.43)  p(x) = sin(10 x1),  x(0) = [1, 0, −1]ᵀ; "discussed earlier in Section 5.3 ... reconsidered"
+
+(6.43) says it reconsiders the system of section 5.3, yet prints p(x) = sin(10 x1), not
+7 sin(10 x1) as (5.21) does; (3.26) prints the same sin(10 x1).  Each function below uses the
+perturbation printed at its own equation (amplitude 1); the 5.3 variant stays in
+triple_integrator.py.  ω = 10 multiplies x1 (rad per unit of x1); t [s]; no units are printed.
+See docs/chapter6-plants.md.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mjsmc.plants.linear import validate_finite
+
+A = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, 0.0]])
+B = np.array([[0.0], [0.0], [1.0]])
+C = np.array([[1.0, 0.0, 0.0]])
+X0 = (1.0, 0.0, -1.0)        # x(0) of (3.26) and (6.43)
+STEP_326 = 0.005             # fixed solver step of section 3.4 [s]
+
+
+@dataclass(frozen=True)
+class ChainParams:
+    """p(x) = a sin(ω x1).  Fields may be (N,) arrays, one value per batch member."""
+
+    a: float = 1.0
+    omega: float = 10.0
+
+    def validate(self, prefix: str = "plant") -> ChainParams:
+        return validate_finite(self, prefix)
+
+
+PARAMS_326 = ChainParams(1.0, 10.0)   # (3.26): p(x) = sin(10 x1)
+PARAMS_643 = ChainParams(1.0, 10.0)   # (6.43): p(x) = sin(10 x1)
+
+
+def _chain(x: np.ndarray, u: np.ndarray, a, omega) -> np.ndarray:
+    x = np.asarray(x, dtype=float)
+    u = np.asarray(u, dtype=float)
+    a = np.reshape(np.asarray(a, dtype=float), (-1,))
+    omega = np.reshape(np.asarray(omega, dtype=float), (-1,))
+    return np.stack([x[:, 1], x[:, 2], u[:, 0] + a * np.sin(omega * x[:, 0])], axis=1)
+
+
+def perturbation(x: np.ndarray, params: ChainParams) -> np.ndarray:
+    """p(x) = a sin(ω x1), (N,)."""
+    x = np.asarray(x, dtype=float)
+    return np.reshape(np.asarray(params.a, dtype=float), (-1,)) * np.sin(
+        np.reshape(np.asarray(params.omega, dtype=float), (-1,)) * x[:, 0])
+
+
+def dynamics_326(t: float, x: np.ndarray, u: np.ndarray, params: ChainParams = PARAMS_326) -> np.ndarray:
+    """ẋ of (3.26) for a batch: x (N, 3), u (N, 1) -> (N, 3); printed p(x) = sin(10 x1)."""
+    return _chain(x, u, params.a, params.omega)
+
+
+def dynamics_643(t: float, x: np.ndarray, u: np.ndarray, params: ChainParams = PARAMS_643) -> np.ndarray:
+    """ẋ of (6.43) for a batch: x (N, 3), u (N, 1) -> (N, 3); printed p(x) = sin(10 x1)."""
+    return _chain(x, u, params.a, params.omega)
+
+
+def output(x: np.ndarray) -> np.ndarray:
+    """y = x1, (N, 1)."""
+    return np.asarray(x, dtype=float)[:, :1].copy()

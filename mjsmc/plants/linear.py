@@ -1,0 +1,41 @@
+"""Shared pieces of the linear state-space plants (Chapters 3 and 6): batch-size independent
+row products, per-member parameter columns, finite-field validation and the matched form
+ẋ = A x + B (u + f_m)."""
+
+from __future__ import annotations
+
+from dataclasses import fields
+
+import numpy as np
+
+from mjsmc.plants.validation import check_value
+
+
+def rows_times(X: np.ndarray, M: np.ndarray) -> np.ndarray:
+    """Row-wise X @ Mᵀ as an element-wise sum: unlike BLAS its rounding does not depend on the
+    batch size, so a batch member equals its single run bit for bit."""
+    return np.sum(X[:, None, :] * M[None, :, :], axis=-1)
+
+
+def column(v) -> np.ndarray:
+    """A scalar or a per-member (N,) field as an (N or 1, 1) column."""
+    return np.reshape(np.asarray(v, dtype=float), (-1, 1))
+
+
+def validate_finite(params, prefix: str = "plant"):
+    """Raise ConfigError naming the first non-finite field value (scalars or (N,) arrays)."""
+    for f in fields(params):
+        for v in np.ravel(np.asarray(getattr(params, f.name), dtype=object)):
+            check_value(f"{prefix}.{f.name}", v, "finite")
+    return params
+
+
+def sinusoid_in_time(t: float, n: int, amplitude, omega) -> np.ndarray:
+    """amplitude · sin(omega · t) for n members, (n, 1)."""
+    return np.broadcast_to(column(amplitude) * np.sin(column(omega) * t), (n, 1))
+
+
+def matched_linear(A: np.ndarray, B: np.ndarray, x, u, f_m: np.ndarray) -> np.ndarray:
+    """ẋ = A x + B (u + f_m) for a batch: x (N, n), u and f_m (N, m) -> (N, n)."""
+    x = np.asarray(x, dtype=float)
+    return rows_times(x, A) + rows_times(np.asarray(u, dtype=float) + f_m, B)
