@@ -15,8 +15,9 @@ The plant in the regular form (3.7): ż_i = z_{i+1} (i < n), ż_n = a(z) + b(z) 
 
 The time derivatives ȧ, ḃ, ẇ_nom are backward differences over one control period (what a
 sampled implementation has; the thesis's Simulink model is not described), zero at the first
-tick. The nominal model (a, b) is the controller's, never the plant's: :class:`ChainModel`.
-Measurements: ``x`` (N, n) and ``xdot`` (N, n) of a state-space plant whose state is z.
+tick. The nominal model (a, b) is the controller's, never the plant's: :class:`ChainModel`
+(measurements ``x``, ``xdot`` of a state-space chain) or :class:`PendulumModel` (the cart-pole's
+``q``, ``qdot``, ``qddot`` and the nominal (3.27) without Δ, tracking a reference).
 """
 
 from __future__ import annotations
@@ -32,17 +33,18 @@ from mjsmc.errors import ConfigError
 
 @dataclass(frozen=True)
 class ChainModel:
-    """The controller's nominal ż_n = a(z) + b(z) u of an n-chain: a pure chain by default
-    (a = 0, b = b0). Subclass and override ``a``/``b`` for a nonlinear nominal model."""
+    """The controller's nominal ż_n = a(z) + b(z) u of an n-chain whose state is measured as
+    ``x`` / ``xdot``: a pure chain by default (a = 0, b = b0). Subclasses override
+    :meth:`evaluate` for a nonlinear nominal model or other measurements."""
 
     n: int
     b0: float = 1.0
 
-    def a(self, z: np.ndarray) -> np.ndarray:
-        return np.zeros(z.shape[0])
-
-    def b(self, z: np.ndarray) -> np.ndarray:
-        return np.full(z.shape[0], self.b0)
+    def evaluate(self, meas: dict[str, np.ndarray], ref) -> tuple[np.ndarray, ...]:
+        """(z (N, n), ż_n (N,), a (N,), b (N,)) from the measurement and the reference."""
+        z = meas["x"] - np.asarray(ref[0], dtype=float)
+        nb = z.shape[0]
+        return z, meas["xdot"][:, -1], np.zeros(nb), np.full(nb, self.b0)
 
 
 def _check(name: str, k, alpha, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -70,10 +72,6 @@ class _ChainISM(Controller):
         """(3.9): −Σ k_i sign(z_i)|z_i|^{α_i}, (N,)."""
         return -np.sum(self.k * spow(z, self.alpha), axis=1)
 
-    def _z(self, meas: dict[str, np.ndarray], ref) -> tuple[np.ndarray, np.ndarray]:
-        r = np.asarray(ref[0], dtype=float)
-        z = meas["x"] - r
-        return z, meas["xdot"][:, -1]
 
     def _reset_surface(self, z: np.ndarray) -> None:
         self.zn0 = z[:, -1].copy()
@@ -103,15 +101,15 @@ class IntegralSMC(_ChainISM):
         self.G = float(G)
 
     def reset(self, t: float, meas, ref) -> np.ndarray:
-        z, _ = self._z(meas, ref)
+        z = self.model.evaluate(meas, ref)[0]
         self._reset_surface(z)
         return self.update(t, meas, ref, first=True)
 
     def update(self, t: float, meas, ref, first: bool = False) -> np.ndarray:
-        z, _ = self._z(meas, ref)
+        z, _, a, b = self.model.evaluate(meas, ref)
         w = self.w_nom(z)
         s = self._surface(z, w)
-        u = (-self.model.a(z) + w - self.G * np.sign(s)) / self.model.b(z)     # (3.13)
+        u = (-a + w - self.G * np.sign(s)) / b                                  # (3.13)
         if not first:
             self._advance_integral(w)
         self._sig = {"s": s, "w_nom": w}
@@ -136,7 +134,7 @@ class AdaptiveIntegralSMC(_ChainISM):
         self.kappa, self.nu, self.T0, self.eps, self.u0 = float(kappa), float(nu), float(T0), float(epsilon), float(u0)
 
     def reset(self, t: float, meas, ref) -> np.ndarray:
-        z, _ = self._z(meas, ref)
+        z = self.model.evaluate(meas, ref)[0]
         nb = z.shape[0]
         self._reset_surface(z)
         self.T = np.full(nb, self.T0)
@@ -146,9 +144,8 @@ class AdaptiveIntegralSMC(_ChainISM):
         return self.u[:, None].copy()
 
     def update(self, t: float, meas, ref) -> np.ndarray:
-        z, zn_dot = self._z(meas, ref)
+        z, zn_dot, a, b = self.model.evaluate(meas, ref)
         w = self.w_nom(z)
-        a, b = self.model.a(z), self.model.b(z)
         s = self._surface(z, w)
         sdot = zn_dot - w                                 # (3.11)
         sigma = sdot + self.kappa * s                     # (3.17)
@@ -164,3 +161,22 @@ class AdaptiveIntegralSMC(_ChainISM):
         self._advance_integral(w)
         self.u = self.u + self.dt * udot
         return self.u[:, None].copy()
+
+
+@dataclass(frozen=True)
+class PendulumModel(ChainModel):
+    """The nominal (3.27) without Δ for tracking x_d (section 3.4.2): z = [x1 − x_d, x2 − ẋ_d],
+    ż2 = f(x) − ẍ_d + g(x) u, so a = f(x) − ẍ_d and b = g(x). ``params`` is the controller's
+    nominal :class:`mjsmc.plants.inverted_pendulum.PendulumParams`."""
+
+    params: object = None
+
+    def evaluate(self, meas, ref):
+        from mjsmc.plants.inverted_pendulum import pendulum_rhs
+
+        x = np.concatenate([meas["q"], meas["qdot"]], axis=1)
+        xd, xd1, xd2 = (np.asarray(ref[i], dtype=float)[0] for i in range(3))
+        z = np.stack([x[:, 0] - xd, x[:, 1] - xd1], axis=1)
+        f = pendulum_rhs(0.0, x, np.zeros((x.shape[0], 1)), self.params, with_delta=False)[:, 1]
+        g = pendulum_rhs(0.0, x, np.ones((x.shape[0], 1)), self.params, with_delta=False)[:, 1] - f
+        return z, meas["qddot"][:, 0] - xd2, f - xd2, g

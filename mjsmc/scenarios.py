@@ -108,6 +108,50 @@ def _build_integral_triple(members: list[dict], controller: str, gains: dict) ->
     return Built(plant, ctrl, reference, None, d0["loop"], d0["metrics"], views)
 
 
+# Section 3.4.2: the inverted pendulum (3.27) tracking x_d = sin(0.5 π t)
+PENDULUM = {
+    "plant": {"g": 9.8, "m_c": 1.0, "m": 0.1, "l": 0.5, "delta_scale": 1.0},   # Table 3.1; Δ of (3.27)
+    "nominal": {"g": 9.8, "m_c": 1.0, "m": 0.1, "l": 0.5},                     # the controller's (3.27), no Δ
+    "initial": {"x": [0.0, 0.0]},                                               # not printed (notes 3-8)
+    "reference": {"amplitude": 1.0, "frequency": 0.25},                         # sin(0.5 π t): 0.25 Hz
+    "disturbance": {"scale": 0.0},
+    # 200 Hz = the thesis's 0.005 s step; physics RK4 at 0.1 ms (50 substeps)
+    "loop": {"control_rate": 200.0, "substeps": 50, "integrator": "RK4", "duration": 10.0,
+             "noise_pos": 0.0, "noise_vel": 0.0, "noise_seed": 0, "quantization": 0.0,
+             "delay_ticks": 0, "saturation": None},
+    # success_bound: tracking within 0.05 rad after 2 s
+    "metrics": {"start": 0.0, "stop": 10.0, "step": 0.05, "transient": 2.0, "success_bound": 0.05},
+    "controllers": {
+        # n = 2, k1 = 3, k2 = 2.5, exponents (3/5, 3/4) (printed 3/4, 3/5 violate Theorem 3.1: notes 3-5),
+        # κ = 30, T̂̇ = 5.5|σ|, T̂(0) = 0; ε = 0.01 (not given, notes 3-7)
+        "adaptive-ism": {"k": [3.0, 2.5], "alpha": [0.6, 0.75], "kappa": 30.0, "nu": 5.5, "T0": 0.0, "epsilon": 0.01},
+        # Defoort's ISM (3.13) with the stated G = 10 > |Δ| <= 8
+        "defoort-ism": {"k": [3.0, 2.5], "alpha": [0.6, 0.75], "G": 10.0},
+    },
+}
+
+
+def _build_pendulum(members: list[dict], controller: str, gains: dict) -> Built:
+    from controllers.integral import AdaptiveIntegralSMC, IntegralSMC, PendulumModel
+    from mjsmc.plants import inverted_pendulum as ip
+    from mjsmc.signals import PeriodicReference
+
+    d0 = members[0]
+    h, substeps = _loop_timing(d0["loop"])
+    fields_ = [f for f in ip.PendulumParams.__dataclass_fields__ if not f.startswith("_")]
+    params = [ip.PendulumParams(**{k: d["plant"][k] for k in fields_}).validate("plant") for d in members]
+    x0 = np.stack([_vector(d["initial"], "x", 2, "initial") for d in members])
+    plant = ip.make_plant(params, x0, substeps, h / substeps, d0["loop"]["integrator"])
+    nominal = ip.PendulumParams(**d0["nominal"], delta_scale=0.0).validate("nominal")
+    model = PendulumModel(2, params=nominal)
+    ctrl = (AdaptiveIntegralSMC if controller == "adaptive-ism" else IntegralSMC)(h, model, **gains)
+    r = d0["reference"]
+    reference = PeriodicReference(("sine",), (float(r["amplitude"]),), float(r["frequency"]), (0.0,), (0.0,))
+    views = {"pole angle vs x_d": ["q", "q_d"], "tracking error": ["e"], "cart force u": ["u"],
+             "s and σ": ["ctrl/s", "ctrl/sigma"], "adaptive gain T̂": ["ctrl/T_hat"]}
+    return Built(plant, ctrl, reference, None, d0["loop"], d0["metrics"], views)
+
+
 # ---------------------------------------------------------------------------------------------
 # Section 4.3: the twin rotor MIMO system
 
@@ -446,6 +490,9 @@ SCENARIOS: dict[str, Scenario] = {
                                 "adaptive integral SMC (3.22) vs Defoort's ISM (3.13)",
                                 INTEGRAL_TRIPLE, ("adaptive-ism", "defoort-ism"), "adaptive-ism", _build_integral_triple,
                                 ("x1", "x2", "x3")),
+    "pendulum": Scenario("pendulum", "3.4.2", "inverted pendulum (3.27) on a MuJoCo cart tracking x_d = sin(0.5πt) under "
+                         "Δ = 7 sin(10 x1) + cos x2: adaptive integral SMC (3.22) vs Defoort's ISM (3.13)",
+                         PENDULUM, ("adaptive-ism", "defoort-ism"), "adaptive-ism", _build_pendulum, ("pole",)),
 }
 
 

@@ -83,3 +83,40 @@ def test_batch_equals_single_runs():
 def test_bad_gains_are_rejected_with_the_value(kw):
     with pytest.raises(ConfigError):
         IntegralSMC(H, ChainModel(3), **{"k": [1.0, 1.5, 1.5], "G": 1.5, **kw})
+
+
+# --- section 3.4.2: the MuJoCo cart-pole tracking sin(0.5 π t) ---------------------------------
+
+@pytest.fixture(scope="module")
+def pendulum():
+    return {c: mjsmc.run("pendulum", c) for c in ("adaptive-ism", "defoort-ism")}
+
+
+def test_pendulum_ism_surface_stays_within_one_step_of_its_reaching_law(pendulum):
+    """The nominal model equals the plant but for Δ, so ṡ = Δ − G sign s with |Δ| <= 7 + 1 = 8
+    < G = 10 and s(0) = 0: sampled at h, |s| <= (G + 8) h = 0.09."""
+    s = pendulum["defoort-ism"].trace["ctrl/s"][:, 0, 0]
+    assert s[0] == 0.0 and np.max(np.abs(s)) <= (10.0 + 8.0) * H
+
+
+def test_pendulum_adaptive_control_is_far_smoother_than_3_13(pendulum):
+    u_a = pendulum["adaptive-ism"].trace["u"][:, 0, 0]
+    u_d = pendulum["defoort-ism"].trace["u"][:, 0, 0]
+    assert tv(u_a) < 0.1 * tv(u_d)
+    assert np.max(np.abs(np.diff(u_d))) > 10.0     # (3.13) switches by 2G/b ≈ 13.7 N (b ≈ 1.46 upright)
+    assert np.max(np.abs(np.diff(u_a))) < 1.0      # the integrated law moves by h |u̇| per tick
+
+
+def test_pendulum_nominal_model_is_3_27_without_delta():
+    from controllers.integral import PendulumModel
+    from mjsmc.plants import inverted_pendulum as ip
+
+    model = PendulumModel(2, params=ip.PendulumParams(delta_scale=0.0))
+    meas = {"q": np.array([[0.3]]), "qdot": np.array([[-0.4]]), "qddot": np.array([[1.0]])}
+    ref = np.array([[0.1], [0.2], [0.5]])
+    z, zn_dot, a, b = model.evaluate(meas, ref)
+    x = np.array([[0.3, -0.4]])
+    f0 = ip.pendulum_rhs(0.0, x, np.zeros((1, 1)), with_delta=False)[0, 1]
+    f1 = ip.pendulum_rhs(0.0, x, np.ones((1, 1)), with_delta=False)[0, 1]
+    np.testing.assert_allclose(z, [[0.2, -0.6]], rtol=1e-15)
+    np.testing.assert_allclose([zn_dot[0], a[0], b[0]], [0.5, f0 - 0.5, f1 - f0], rtol=1e-12)
