@@ -8,7 +8,7 @@
   (a11 − a12 F)ᵀ P + P (a11 − a12 F) = −R (``scipy.linalg.solve_continuous_lyapunov``).
 - On s = 0 the error obeys ė1 = (a11 − a12 F + a12 Υ a12ᵀ P) e1 (6.13): :func:`sliding_matrix`.
 
-The adaptive law (6.21)-(6.24) that uses this surface is not built yet.
+- :class:`NonlinearSurfaceASMC`: the adaptive law (6.18), (6.22)-(6.24) on that surface.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ import numpy as np
 from scipy.linalg import solve_continuous_lyapunov
 from scipy.signal import place_poles
 
+from controllers.base import Controller
 from mjsmc.errors import ConfigError
 
 
@@ -71,3 +72,88 @@ def sliding_matrix(a11: np.ndarray, a12: np.ndarray, F: np.ndarray, P: np.ndarra
     """(6.13): a11 − a12 F + a12 Υ a12ᵀ P, the error dynamics on s = 0."""
     a12 = np.asarray(a12, float).reshape(-1, 1)
     return np.asarray(a11, float) - a12 @ np.asarray(F, float) + upsilon * a12 @ a12.T @ P
+
+
+def upsilon_gaussian_derivatives(y, r: float, rho: float, psi: float):
+    """(Υ, dΥ/dy, d²Υ/dy²) of (6.26)."""
+    d = np.asarray(y) - r
+    ups = upsilon_gaussian(y, r, rho, psi)
+    return ups, -2.0 * psi * d * ups, (4.0 * psi ** 2 * d ** 2 - 2.0 * psi) * ups
+
+
+class NonlinearSurfaceASMC(Controller):
+    """The adaptive chattering-free SMC on the nonlinear surface (6.7), (6.18), (6.23)-(6.24),
+    for a single-input plant in regular form ż = A z + B (u + f_m), y = z1, set-point r.
+
+    Surface s = cᵀ(t)(z − z_d), cᵀ = [F − Υ(r, y) a12ᵀ P, 1]; ċ and c̈ follow from Υ's
+    derivatives along y (ẏ = z2, ÿ = z3 for the chains of section 6.2). σ = ṡ + κ s, with ṡ
+    from the measured ż (Assumption 6.1, an exact differentiator). For a constant z_d,
+    u̇ = −(cᵀB)⁻¹[cᵀA²z + 2ċᵀA z + c̈ᵀ(z − z_d) + cᵀA B u + 2ċᵀB u + k1 σ + T̂ sign σ + κ ṡ];
+    (6.23) prints "2ċᵀA_reg B z" where (6.22) and the derivation (6.16) have 2ċᵀA_reg z
+    (notes 6-8). T̂̇ = ν|σ| outside |σ| < ε. ``rho = 0`` gives the linear surface of (6.37).
+    Measurements ``x`` (N, n), ``xdot`` (N, n). Batched, element-wise.
+    """
+
+    def __init__(self, dt: float, A, B, *, F, P, r: float, rho: float, psi: float, kappa: float, k1: float,
+                 nu: float, T0: float = 0.0, epsilon: float = 0.0) -> None:
+        super().__init__(dt)
+        self.A, self.B = np.asarray(A, float), np.asarray(B, float).reshape(-1)
+        n = self.A.shape[0]
+        self.F, self.P = np.asarray(F, float).reshape(1, -1), np.asarray(P, float)
+        if self.F.shape[1] != n - 1:
+            raise ConfigError(f"F must have {n - 1} entries, got {self.F.size}")
+        self.a12 = self.A[: n - 1, n - 1:]
+        self.w = (self.a12.T @ self.P).reshape(-1)            # a12ᵀ P, (n−1,)
+        self.r, self.rho, self.psi = float(r), float(rho), float(psi)
+        for key, v in (("kappa", kappa), ("k1", k1), ("nu", nu), ("T0", T0), ("epsilon", epsilon), ("rho", rho)):
+            if not (np.isfinite(v) and v >= 0):
+                raise ConfigError(f"controller.{key} must be >= 0, got {v!r}")
+        self.kappa, self.k1, self.nu, self.T0, self.eps = float(kappa), float(k1), float(nu), float(T0), float(epsilon)
+        self.zd = np.zeros(n)
+        self.zd[0] = self.r
+        self._sig: dict[str, np.ndarray] = {}
+
+    def _rows(self, ups, dups, ddups):
+        """c, ċ, c̈ per member, (N, n): c = [F − Υ w, 1], ċ = [−Υ̇ w, 0], c̈ = [−Ϋ w, 0]."""
+        nb = ups.shape[0]
+        c = np.concatenate([self.F - ups[:, None] * self.w, np.ones((nb, 1))], axis=1)
+        cd = np.concatenate([-dups[:, None] * self.w, np.zeros((nb, 1))], axis=1)
+        cdd = np.concatenate([-ddups[:, None] * self.w, np.zeros((nb, 1))], axis=1)
+        return c, cd, cdd
+
+    def _terms(self, meas):
+        z, zdot = meas["x"], meas["xdot"]
+        y, yd, ydd = z[:, 0], z[:, 1], z[:, 2] if z.shape[1] > 2 else zdot[:, 1]
+        ups, du, ddu = upsilon_gaussian_derivatives(y, self.r, self.rho, self.psi)
+        c, cd, cdd = self._rows(ups, du * yd, ddu * yd ** 2 + du * ydd)
+        e = z - self.zd
+        s = np.sum(c * e, axis=1)
+        sdot = np.sum(cd * e, axis=1) + np.sum(c * zdot, axis=1)
+        return z, e, c, cd, cdd, s, sdot, ups
+
+    def reset(self, t: float, meas, ref) -> np.ndarray:
+        nb = meas["x"].shape[0]
+        self.T = np.full(nb, self.T0)
+        self.u = np.zeros(nb)
+        return self.u[:, None].copy()
+
+    def update(self, t: float, meas, ref) -> np.ndarray:
+        z, e, c, cd, cdd, s, sdot, ups = self._terms(meas)
+        sigma = sdot + self.kappa * s                                       # (6.18)
+        Az = np.sum(z[:, None, :] * self.A[None, :, :], axis=-1)
+        A2z = np.sum(Az[:, None, :] * self.A[None, :, :], axis=-1)
+        AB = self.A @ self.B
+        cB = np.sum(c * self.B, axis=1)
+        cdB = np.sum(cd * self.B, axis=1)
+        bracket = (np.sum(c * A2z, axis=1) + 2 * np.sum(cd * Az, axis=1) + np.sum(cdd * e, axis=1)
+                   + np.sum(c * AB, axis=1) * self.u + 2 * cdB * self.u + self.k1 * sigma
+                   + self.T * np.sign(sigma) + self.kappa * sdot)
+        udot = -bracket / cB                                                # (6.22)/(6.23)
+        self._sig = {"s": s, "sigma": sigma, "T_hat": self.T.copy(), "upsilon": ups}
+        self.T = self.T + self.dt * self.nu * np.abs(sigma) * (np.abs(sigma) >= self.eps)   # (6.24)
+        self.u = self.u + self.dt * udot
+        return self.u[:, None].copy()
+
+    def signals(self) -> dict[str, np.ndarray]:
+        return {k: v[:, None] for k, v in self._sig.items()}
+

@@ -99,6 +99,18 @@ TABLES: dict[str, TableSpec] = {
                               (("vtol-aircraft", "proposed"), ("vtol-aircraft", "wen-cheng")),
                               {"proposed": "Adaptive PI surface", "wen-cheng": "Wen & Cheng [3]"},
                               ("x1", "x2", "x3", "x4"), _FIG, {}, _FIG_NOTE),
+    "6.1": TableSpec(
+        "6.1", "Table 6.1: transient response indices for different values of ξ and t_s (process with delay)",
+        (("process-delay", "linear-1"), ("process-delay", "linear-2"), ("process-delay", "linear-3"),
+         ("process-delay", "nonlinear")),
+        {"linear-1": "linear ξ=0.4 ts=3.5", "linear-2": "linear ξ=0.5 ts=3.0",
+         "linear-3": "linear ξ=0.7 ts=2.5", "nonlinear": "nonlinear (proposed)"},
+        ("x1",), ("overshoot_pct", "settling_time"),
+        {("process-delay", c, "x1", m): v for c, vals in
+         {"linear-1": (24.0, 3.5), "linear-2": (8.0, 3.0), "linear-3": (5.0, 2.5), "nonlinear": (0.0, 1.1)}.items()
+         for m, v in zip(("overshoot_pct", "settling_time"), vals)},
+        "unit step of y = x1 from x(0) = 0; overshoot in % of the step, settling into a 2 % band",
+    ),
     "4.3": _index_table("4.3", "Table 4.3: comparison of error index (TRMS)", "error_index", _T43),
     "4.4": _index_table("4.4", "Table 4.4: comparison of control index (TRMS)", "control_index", _T44),
 }
@@ -112,6 +124,10 @@ def _transients(res: RunResult) -> dict[str, np.ndarray]:
     band = res.data["metrics"].get("band", 0.02)
     out = {"rise_time": [], "settling_time": [], "peak_time": [], "overshoot_pct": []}
     for j in range(y.shape[1]):
+        if y0[j] == y_ref[j]:              # no step on this channel (a state that is not the output)
+            for k in out:
+                out[k].append(np.nan)
+            continue
         out["rise_time"].append(mx.rise_time(t, y[:, j], y0[j], y_ref[j]))
         out["settling_time"].append(mx.settling_time(t, y[:, j], y_ref[j], band, y0[j]))
         out["peak_time"].append(mx.peak_time(t, y[:, j], y0[j], y_ref[j], require_overshoot=False))
@@ -154,7 +170,7 @@ def reproduce(key: str, rrd_dir: str | Path | None = None, overrides: dict | Non
             rrd = Path(rrd_dir) / f"{scenario}-{ctrl}.rrd"
         res = run(scenario, ctrl, overrides=overrides, rrd=rrd)
         values = dict(res.metrics)
-        if "rise_time" in spec.metrics:
+        if "rise_time" in spec.metrics or "overshoot_pct" in spec.metrics:
             values.update(_transients(res))
         elif "peak_u" in spec.metrics:
             values.update(_figure_quantities(res))
@@ -164,7 +180,8 @@ def reproduce(key: str, rrd_dir: str | Path | None = None, overrides: dict | Non
                 if j >= v.size:          # an input metric: fewer inputs than output channels
                     continue
                 ours = float(v[j]) if np.isfinite(v[j]) else None     # None: undefined (e.g. never settles)
-                label_ch = ch if v.size == len(spec.channels) else f"u{j + 1}"
+                input_metric = m in ("tv", "energy", "control_index", "peak_u")
+                label_ch = f"u{j + 1}" if input_metric and v.size != len(spec.channels) else ch
                 thesis = spec.thesis.get((scenario, ctrl, ch, m))
                 rel = None if thesis in (None, 0.0) or ours is None else (ours - thesis) / thesis
                 rows.append({"scenario": scenario, "controller": ctrl, "label": spec.labels[ctrl], "channel": label_ch,

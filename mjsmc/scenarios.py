@@ -152,6 +152,50 @@ def _build_pendulum(members: list[dict], controller: str, gains: dict) -> Built:
     return Built(plant, ctrl, reference, None, d0["loop"], d0["metrics"], views)
 
 
+# Section 6.2.3.1: the process with delay (6.29)-(6.32), nonlinear vs linear sliding surfaces
+_NS_COMMON = {"kappa": 15.0, "k1": 10.0, "nu": 0.015, "T0": 0.0, "epsilon": 0.01, "R": 0.1, "psi": 10.0}
+PROCESS_DELAY = {
+    "plant": {"amplitude": 0.5, "omega": 10.0},          # f_m = 0.5 sin(10 t) (6.31 text)
+    "nominal": {},
+    "initial": {"x": [0.0, 0.0, 0.0]},                    # not printed (notes 6-9)
+    "reference": {"value": [1.0, 0.0, 0.0]},              # r = 1 (6.36); z_d = [r, 0, 0]
+    "disturbance": {"scale": 0.0},
+    # 200 Hz = the thesis's fixed step 0.005 s (section 6.2.3: ODE8 at 0.005 s)
+    "loop": {"control_rate": 200.0, "duration": 10.0, "noise_pos": 0.0, "noise_vel": 0.0, "noise_seed": 0,
+             "quantization": 0.0, "delay_ticks": 0, "saturation": None},
+    "metrics": {"start": 0.0, "stop": 10.0, "step": 0.05, "transient": 5.0, "band": 0.02, "success_bound": 0.05},
+    "controllers": {
+        # F from ξ, t_s by (6.34) and pole placement, P from (6.9) with R = 0.1 I; Υ (6.36): ϱ = 215.04,
+        # ψ = 10; κ = 15, k1 = 10, T̂̇ = 0.015|σ|, T̂(0) = 0; ε = 0.01 (not given, notes 6-9)
+        "nonlinear": {"xi": 0.4, "ts": 3.5, "rho": 215.04, **_NS_COMMON},
+        "linear-1": {"xi": 0.4, "ts": 3.5, "rho": 0.0, **_NS_COMMON},     # (6.37), the three linear surfaces
+        "linear-2": {"xi": 0.5, "ts": 3.0, "rho": 0.0, **_NS_COMMON},
+        "linear-3": {"xi": 0.7, "ts": 2.5, "rho": 0.0, **_NS_COMMON},
+    },
+}
+
+
+def _build_process_delay(members: list[dict], controller: str, gains: dict) -> Built:
+    from controllers import nonlinear_surface as ns
+    from mjsmc.plants import process_delay as pd
+
+    d0 = members[0]
+    h, _ = _loop_timing(d0["loop"])
+    params = _per_member_params(pd.ProcessDelayParams, members)
+    x0 = np.stack([_vector(d["initial"], "x", 3, "initial") for d in members])
+    plant = StateSpacePlant(pd.dynamics, x0, 1, params, h)
+    g = dict(gains)
+    a11, a12 = pd.A[:2, :2], pd.A[:2, 2:]                 # (6.32)
+    F = ns.design_F(a11, a12, ns.damping_poles(g.pop("xi"), g.pop("ts")))
+    P = ns.lyapunov_P(a11, a12, F, g.pop("R") * np.eye(2))
+    r = float(d0["reference"]["value"][0])
+    ctrl = ns.NonlinearSurfaceASMC(h, pd.A, pd.B, F=F, P=P, r=r, **g)
+    reference = ConstantReference(tuple(d0["reference"]["value"]))
+    views = {"state x": ["q"], "input u": ["u"], "s and σ": ["ctrl/s", "ctrl/sigma"], "Υ": ["ctrl/upsilon"],
+             "adaptive gain T̂": ["ctrl/T_hat"]}
+    return Built(plant, ctrl, reference, None, d0["loop"], d0["metrics"], views)
+
+
 # ---------------------------------------------------------------------------------------------
 # Section 4.3: the twin rotor MIMO system
 
@@ -493,6 +537,10 @@ SCENARIOS: dict[str, Scenario] = {
     "pendulum": Scenario("pendulum", "3.4.2", "inverted pendulum (3.27) on a MuJoCo cart tracking x_d = sin(0.5πt) under "
                          "Δ = 7 sin(10 x1) + cos x2: adaptive integral SMC (3.22) vs Defoort's ISM (3.13)",
                          PENDULUM, ("adaptive-ism", "defoort-ism"), "adaptive-ism", _build_pendulum, ("pole",)),
+    "process-delay": Scenario("process-delay", "6.2.3.1", "process with delay (6.29)-(6.31), unit step under f_m = 0.5 sin(10t): "
+                              "adaptive SMC on the nonlinear surface vs three linear surfaces (Table 6.1)",
+                              PROCESS_DELAY, ("nonlinear", "linear-1", "linear-2", "linear-3"), "nonlinear",
+                              _build_process_delay, ("x1", "x2", "x3")),
 }
 
 

@@ -1,0 +1,76 @@
+"""The adaptive SMC on the nonlinear surface (section 6.2.3.1, Table 6.1) against the linear
+surfaces on the process with delay: the thesis's claims (lower overshoot, faster settling),
+the surface derivatives, chattering-free input, and batching."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import mjsmc
+from controllers import nonlinear_surface as ns
+from mjsmc import metrics as mx
+
+CTRLS = ("nonlinear", "linear-1", "linear-2", "linear-3")
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return {c: mjsmc.run("process-delay", c) for c in CTRLS}
+
+
+def _indices(res):
+    t, y = res.trace.t, res.trace["q"][:, 0, 0]
+    return mx.overshoot_pct(t, y, 0.0, 1.0), mx.settling_time(t, y, 1.0, 0.02, 0.0)
+
+
+def test_nonlinear_surface_beats_every_linear_surface_on_overshoot_and_settling(runs):
+    ov_n, st_n = _indices(runs["nonlinear"])
+    for c in CTRLS[1:]:
+        ov, st = _indices(runs[c])
+        assert ov_n < ov and st_n < st, (c, ov_n, ov, st_n, st)
+
+
+def test_linear_surfaces_order_their_overshoot_by_damping(runs):
+    ov = [_indices(runs[c])[0] for c in CTRLS[1:]]
+    assert ov[0] > ov[1] > ov[2]
+
+
+def test_every_surface_ends_in_the_2_percent_band_of_the_set_point(runs):
+    for r in runs.values():
+        y = r.trace["q"][:, 0, 0]
+        assert abs(y[-1] - 1.0) < 0.02
+        # the DC gain is 1/20, so holding y = 1 takes u = 20 (up to the zero-mean f_m)
+        assert abs(np.mean(r.trace["u"][-200:, 0, 0]) - 20.0) < 1.0
+
+
+def test_upsilon_derivatives_equal_finite_differences():
+    y = np.linspace(0.5, 1.5, 11)
+    ups, d1, d2 = ns.upsilon_gaussian_derivatives(y, 1.0, 215.04, 10.0)
+    h = 1e-5
+    up, _, _ = ns.upsilon_gaussian_derivatives(y + h, 1.0, 215.04, 10.0)
+    um, _, _ = ns.upsilon_gaussian_derivatives(y - h, 1.0, 215.04, 10.0)
+    np.testing.assert_allclose(d1, (up - um) / (2 * h), rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(d2, (up - 2 * ups + um) / h ** 2, rtol=1e-4, atol=1e-3)
+
+
+def test_builder_uses_the_printed_design():
+    """The scenario computes F and P from ξ, t_s and R (the stated procedure); for ξ = 0.4,
+    t_s = 3.5 s, R = 0.1 I that is the printed F = [8.1633 2.2857] and P of (6.35)."""
+    from mjsmc.api import scenario_data
+    from mjsmc.scenarios import get_scenario
+
+    scn = get_scenario("process-delay")
+    d = scenario_data(scn, "nonlinear", {})
+    built = scn.builder([d], "nonlinear", dict(d["controllers"]["nonlinear"]))
+    np.testing.assert_allclose(built.controller.F, [[8.1633, 2.2857]], atol=5e-5)
+    np.testing.assert_allclose(built.controller.P, [[0.2144, 0.0061], [0.0061, 0.0246]], atol=5e-5)
+
+
+def test_batch_equals_single_runs():
+    o = {"loop.duration": 2.0}
+    members = [{"plant.amplitude": 0.5}, {"plant.amplitude": 1.0}, {"initial.x": [0.2, 0.0, 0.0]}]
+    batch = mjsmc.run_batch("process-delay", "nonlinear", members=members, overrides=o)
+    for i, m in enumerate(members):
+        single = mjsmc.run("process-delay", "nonlinear", overrides={**o, **m})
+        np.testing.assert_array_equal(batch.trace["u"][:, i], single.trace["u"][:, 0])
