@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import mjsmc
-from controllers.integral import AdaptiveIntegralSMC, ChainModel, IntegralSMC
+from controllers.integral import ChainModel, IntegralSMC
 from controllers.twisting import defoort_exponents
 from mjsmc.errors import ConfigError
 from mjsmc.metrics import tv
