@@ -111,6 +111,17 @@ TABLES: dict[str, TableSpec] = {
          for m, v in zip(("overshoot_pct", "settling_time"), vals)},
         "unit step of y = x1 from x(0) = 0; overshoot in % of the step, settling into a 2 % band",
     ),
+    "6.3": TableSpec(
+        "6.3", "Table 6.3: transient response indices and input performance, triple integrator (6.43)",
+        (("triple-nonlinear", "defoort"), ("triple-nonlinear", "nonlinear")),
+        {"defoort": "Defoort et al. [4]", "nonlinear": "nonlinear (proposed)"},
+        ("x1",), ("overshoot_pct", "settling_time", "tv", "energy"),
+        {("triple-nonlinear", c, "x1", m): v for c, vals in
+         {"defoort": (12.0, 7.5, 642.05, 41.79), "nonlinear": (0.0, 2.0, 35.61, 41.07)}.items()
+         for m, v in zip(("overshoot_pct", "settling_time", "tv", "energy"), vals)},
+        "x1 from 1 to 0; overshoot in % of the step, settling into 2 %; TV (5.48) and energy (2-norm of u) "
+        "over 0..20 s every 0.01 s",
+    ),
     "4.3": _index_table("4.3", "Table 4.3: comparison of error index (TRMS)", "error_index", _T43),
     "4.4": _index_table("4.4", "Table 4.4: comparison of control index (TRMS)", "control_index", _T44),
 }

@@ -196,6 +196,50 @@ def _build_process_delay(members: list[dict], controller: str, gains: dict) -> B
     return Built(plant, ctrl, reference, None, d0["loop"], d0["metrics"], views)
 
 
+# Section 6.2.5: the triple integrator (6.43), nonlinear surface vs Defoort et al.'s controller
+TRIPLE_NONLINEAR = {
+    "plant": {"a": 1.0, "omega": 10.0},                  # p(x) = sin(10 x1) of (6.43)
+    "nominal": {},
+    "initial": {"x": [1.0, 0.0, -1.0]},
+    "reference": {"value": [0.0, 0.0, 0.0]},
+    "disturbance": {"scale": 0.0},
+    "loop": {"control_rate": 200.0, "duration": 20.0, "noise_pos": 0.0, "noise_vel": 0.0, "noise_seed": 0,
+             "quantization": 0.0, "delay_ticks": 0, "saturation": None},
+    # Table 6.3: input performance over 0..20 s sampled every 0.01 s
+    "metrics": {"start": 0.0, "stop": 20.0, "step": 0.01, "transient": 10.0, "band": 0.02, "success_bound": 0.05},
+    "controllers": {
+        # ξ = 0.3, t_s = 5 s, R = 0.1 I (P of (6.44)); Υ(y) = −60.07 exp(−10 y²); κ = 3, k1 = 5, T̂̇ = 0.1|σ|,
+        # T̂(0) = 0; ε = 0.01 (not given)
+        "nonlinear": {"xi": 0.3, "ts": 5.0, "R": 0.1, "rho": 60.07, "psi": 10.0, "kappa": 3.0, "k1": 5.0,
+                      "nu": 0.1, "T0": 0.0, "epsilon": 0.01},
+        # Defoort et al.'s third-order controller, as in section 5.3 (the same [4], [62] parameters)
+        "defoort": {"k": [1.0, 1.5, 1.5], "zeta": 100.0, "vartheta": 5.0},
+    },
+}
+
+
+def _build_triple_nonlinear(members: list[dict], controller: str, gains: dict) -> Built:
+    from controllers import nonlinear_surface as ns
+    from mjsmc.plants import integrator_chains as ic
+
+    d0 = members[0]
+    h, _ = _loop_timing(d0["loop"])
+    params = _per_member_params(ic.ChainParams, members)
+    x0 = np.stack([_vector(d["initial"], "x", 3, "initial") for d in members])
+    plant = StateSpacePlant(ic.dynamics_643, x0, 1, params, h)
+    if controller == "nonlinear":
+        g = dict(gains)
+        a11, a12 = ic.A[:2, :2], ic.A[:2, 2:]
+        F = ns.design_F(a11, a12, ns.damping_poles(g.pop("xi"), g.pop("ts")))
+        P = ns.lyapunov_P(a11, a12, F, g.pop("R") * np.eye(2))
+        ctrl = ns.NonlinearSurfaceASMC(h, ic.A, ic.B, F=F, P=P, r=float(d0["reference"]["value"][0]), **g)
+    else:
+        ctrl = DefoortChain(h, **gains)
+    reference = ConstantReference(tuple(d0["reference"]["value"]))
+    views = {"state x": ["q"], "input u": ["u"], "s and σ": ["ctrl/s", "ctrl/sigma"], "adaptive gain T̂": ["ctrl/T_hat"]}
+    return Built(plant, ctrl, reference, None, d0["loop"], d0["metrics"], views)
+
+
 # ---------------------------------------------------------------------------------------------
 # Section 4.3: the twin rotor MIMO system
 
@@ -541,6 +585,10 @@ SCENARIOS: dict[str, Scenario] = {
                               "adaptive SMC on the nonlinear surface vs three linear surfaces (Table 6.1)",
                               PROCESS_DELAY, ("nonlinear", "linear-1", "linear-2", "linear-3"), "nonlinear",
                               _build_process_delay, ("x1", "x2", "x3")),
+    "triple-nonlinear": Scenario("triple-nonlinear", "6.2.5", "triple integrator (6.43) from x(0) = [1, 0, -1]: adaptive SMC on the "
+                                 "nonlinear surface vs Defoort et al.'s controller (Table 6.3)",
+                                 TRIPLE_NONLINEAR, ("nonlinear", "defoort"), "nonlinear", _build_triple_nonlinear,
+                                 ("x1", "x2", "x3")),
 }
 
 

@@ -74,3 +74,35 @@ def test_batch_equals_single_runs():
     for i, m in enumerate(members):
         single = mjsmc.run("process-delay", "nonlinear", overrides={**o, **m})
         np.testing.assert_array_equal(batch.trace["u"][:, i], single.trace["u"][:, 0])
+
+
+# --- section 6.2.5, Table 6.3: the triple integrator (6.43) -------------------------------------
+
+def test_triple_integrator_design_gives_the_printed_P_of_6_44_but_for_transposed_digits():
+    """ξ = 0.3, t_s = 5 s, R = 0.1 I give P = [[0.2647, 0.0070], [0.0070, 0.0356]]; (6.44) prints
+    P11 = 0.2674, the same digits transposed (notes 6-10); P12 and P22 agree."""
+    from mjsmc.api import scenario_data
+    from mjsmc.scenarios import get_scenario
+
+    scn = get_scenario("triple-nonlinear")
+    d = scenario_data(scn, "nonlinear", {})
+    built = scn.builder([d], "nonlinear", dict(d["controllers"]["nonlinear"]))
+    P = built.controller.P
+    np.testing.assert_allclose([P[0, 1], P[1, 0], P[1, 1]], [0.0070, 0.0070, 0.0356], atol=5e-5)
+    assert round(P[0, 0], 4) == 0.2647 and round(P[0, 0], 4) != 0.2674
+
+
+@pytest.fixture(scope="module")
+def triple():
+    return {c: mjsmc.run("triple-nonlinear", c) for c in ("nonlinear", "defoort")}
+
+
+def test_nonlinear_surface_settles_faster_with_less_overshoot_and_far_less_tv_than_defoort(triple):
+    """Table 6.3's claims: lower overshoot, faster settling, lesser input variation."""
+    idx = {}
+    for c, r in triple.items():
+        t, y = r.trace.t, r.trace["q"][:, 0, 0]
+        idx[c] = (mx.overshoot_pct(t, y, 1.0, 0.0), mx.settling_time(t, y, 0.0, 0.02, 1.0), r.metrics["tv"][0, 0])
+    assert idx["nonlinear"][0] < idx["defoort"][0]
+    assert idx["nonlinear"][1] < idx["defoort"][1]
+    assert idx["nonlinear"][2] < 0.1 * idx["defoort"][2]
