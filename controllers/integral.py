@@ -172,11 +172,10 @@ class PendulumModel(ChainModel):
     params: object = None
 
     def evaluate(self, meas, ref):
-        from mjsmc.plants.inverted_pendulum import pendulum_rhs
+        from mjsmc.plants.inverted_pendulum import drift_and_gain
 
         x = np.concatenate([meas["q"], meas["qdot"]], axis=1)
-        xd, xd1, xd2 = (np.asarray(ref[i], dtype=float)[0] for i in range(3))
+        xd, xd1, xd2 = (float(ref[i][0]) for i in range(3))
         z = np.stack([x[:, 0] - xd, x[:, 1] - xd1], axis=1)
-        f = pendulum_rhs(0.0, x, np.zeros((x.shape[0], 1)), self.params, with_delta=False)[:, 1]
-        g = pendulum_rhs(0.0, x, np.ones((x.shape[0], 1)), self.params, with_delta=False)[:, 1] - f
+        f, g = drift_and_gain(x, self.params)
         return z, meas["qddot"][:, 0] - xd2, f - xd2, g

@@ -109,6 +109,7 @@ class NonlinearSurfaceASMC(Controller):
             if not (np.isfinite(v) and v >= 0):
                 raise ConfigError(f"controller.{key} must be >= 0, got {v!r}")
         self.kappa, self.k1, self.nu, self.T0, self.eps = float(kappa), float(k1), float(nu), float(T0), float(epsilon)
+        self.AB = self.A @ self.B                                 # constant: computed once
         self.zd = np.zeros(n)
         self.zd[0] = self.r
         self._sig: dict[str, np.ndarray] = {}
@@ -142,11 +143,10 @@ class NonlinearSurfaceASMC(Controller):
         sigma = sdot + self.kappa * s                                       # (6.18)
         Az = np.sum(z[:, None, :] * self.A[None, :, :], axis=-1)
         A2z = np.sum(Az[:, None, :] * self.A[None, :, :], axis=-1)
-        AB = self.A @ self.B
         cB = np.sum(c * self.B, axis=1)
         cdB = np.sum(cd * self.B, axis=1)
         bracket = (np.sum(c * A2z, axis=1) + 2 * np.sum(cd * Az, axis=1) + np.sum(cdd * e, axis=1)
-                   + np.sum(c * AB, axis=1) * self.u + 2 * cdB * self.u + self.k1 * sigma
+                   + np.sum(c * self.AB, axis=1) * self.u + 2 * cdB * self.u + self.k1 * sigma
                    + self.T * np.sign(sigma) + self.kappa * sdot)
         udot = -bracket / cB                                                # (6.22)/(6.23)
         self._sig = {"s": s, "sigma": sigma, "T_hat": self.T.copy(), "upsilon": ups}

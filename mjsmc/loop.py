@@ -181,9 +181,10 @@ def run_loop(plant, controller, reference: Callable[[float], np.ndarray], cfg: L
             break
         plant.apply(u if input_disturbance is None else u + input_disturbance(t))
         plant.advance(t, disturbance)
-        unstable = np.zeros(n_batch, dtype=bool)
-        unstable[plant.unstable_members()] = True
-        if unstable.any():   # MuJoCo reset the member: report the last state before the failing period
+        bad = plant.unstable_members()
+        if bad.size:   # MuJoCo reset the member: report the last state before the failing period
+            unstable = np.zeros(n_batch, dtype=bool)
+            unstable[bad] = True
             t_next = period_ns * (k + 1) / 1e9
             diverge(k + 1, t_next, unstable, raw, u, f"MuJoCo found the simulation unstable after t={t:.6g} s "
                     "and reset it; state shown at that time")

@@ -23,6 +23,14 @@ from mjsmc.plants import two_link
 from mjsmc.signals import ConstantReference, ExpSumReference, SinusoidDisturbance
 from mjsmc.statespace import StateSpacePlant
 
+
+def _ideal_loop(control_rate: float, duration: float, **physics) -> dict:
+    """A scenario's ``loop`` data: rate [Hz], duration [s], physics settings (``substeps``,
+    ``integrator`` for MuJoCo plants), and every non-ideality off."""
+    return {"control_rate": control_rate, **physics, "duration": duration, "noise_pos": 0.0, "noise_vel": 0.0,
+            "noise_seed": 0, "quantization": 0.0, "delay_ticks": 0, "saturation": None}
+
+
 # ---------------------------------------------------------------------------------------------
 # Section 5.4.2: the two-link manipulator
 
@@ -39,9 +47,7 @@ TWO_LINK = {
                     "phase": [[0.0, 0.0], [math.pi / 2, 0.0]]},
     # 200 Hz = the thesis's fixed step 0.005 s; RK4 at 20 substeps (0.25 ms) chosen by
     # scripts/physics_convergence.py (open-loop error < 1e-6 rad, metrics within 1e-3)
-    "loop": {"control_rate": 200.0, "substeps": 20, "integrator": "RK4", "duration": 10.0,
-             "noise_pos": 0.0, "noise_vel": 0.0, "noise_seed": 0, "quantization": 0.0,
-             "delay_ticks": 0, "saturation": None},
+    "loop": _ideal_loop(200.0, 10.0, substeps=20, integrator="RK4"),
     # success_bound: the sweeps' tracking bound on max |e| after the transient [rad], 0.01 rad = 0.57°
     "metrics": {"start": 0.0, "stop": 10.0, "step": 0.05, "transient": 2.0, "success_bound": 0.01},
     "controllers": {
@@ -59,8 +65,7 @@ TRIPLE_INTEGRATOR = {
     "initial": {"x": [1.0, 0.0, -1.0]},
     "reference": {"value": [0.0, 0.0, 0.0]},
     "disturbance": {"scale": 0.0},
-    "loop": {"control_rate": 200.0, "duration": 10.0, "noise_pos": 0.0, "noise_vel": 0.0, "noise_seed": 0,
-             "quantization": 0.0, "delay_ticks": 0, "saturation": None},
+    "loop": _ideal_loop(200.0, 10.0),
     "metrics": {"start": 0.0, "stop": 10.0, "step": 0.05, "transient": 5.0, "success_bound": 0.01},
     "controllers": {
         "atsm": {"c": [3.0, 2.0, 1.0], "beta": 1.0, "p": 5, "q": 3, "K": 15.0, "gamma": [1.51, 1.71],
@@ -78,8 +83,7 @@ INTEGRAL_TRIPLE = {
     "reference": {"value": [0.0, 0.0, 0.0]},
     "disturbance": {"scale": 0.0},
     # 200 Hz = the thesis's fixed step 0.005 s (section 3.4: ODE5 at 0.005 s)
-    "loop": {"control_rate": 200.0, "duration": 10.0, "noise_pos": 0.0, "noise_vel": 0.0, "noise_seed": 0,
-             "quantization": 0.0, "delay_ticks": 0, "saturation": None},
+    "loop": _ideal_loop(200.0, 10.0),
     # success_bound: within half the initial |x1(0)| = 1 after 5 s (the nominal chain's slowest mode decays at 0.25/s)
     "metrics": {"start": 0.0, "stop": 10.0, "step": 0.05, "transient": 5.0, "success_bound": 0.5},
     "controllers": {
@@ -96,11 +100,7 @@ INTEGRAL_TRIPLE = {
 def _build_integral_triple(members: list[dict], controller: str, gains: dict) -> Built:
     from controllers.integral import AdaptiveIntegralSMC, ChainModel, IntegralSMC
 
-    d0 = members[0]
-    h, _ = _loop_timing(d0["loop"])
-    params = _per_member_params(ti.TripleIntegratorParams, members)
-    x0 = np.stack([_vector(d["initial"], "x", 3, "initial") for d in members])
-    plant = StateSpacePlant(ti.dynamics, x0, 1, params, h)
+    d0, h, plant = _state_space(members, ti.dynamics, ti.TripleIntegratorParams, 3)
     model = ChainModel(3)                                   # the nominal chain: a = 0, b = 1
     ctrl = (AdaptiveIntegralSMC if controller == "adaptive-ism" else IntegralSMC)(h, model, **gains)
     reference = ConstantReference(tuple(d0["reference"]["value"]))
@@ -116,9 +116,7 @@ PENDULUM = {
     "reference": {"amplitude": 1.0, "frequency": 0.25},                         # sin(0.5 π t): 0.25 Hz
     "disturbance": {"scale": 0.0},
     # 200 Hz = the thesis's 0.005 s step; physics RK4 at 0.1 ms (50 substeps)
-    "loop": {"control_rate": 200.0, "substeps": 50, "integrator": "RK4", "duration": 10.0,
-             "noise_pos": 0.0, "noise_vel": 0.0, "noise_seed": 0, "quantization": 0.0,
-             "delay_ticks": 0, "saturation": None},
+    "loop": _ideal_loop(200.0, 10.0, substeps=50, integrator="RK4"),
     # success_bound: tracking within 0.05 rad after 2 s
     "metrics": {"start": 0.0, "stop": 10.0, "step": 0.05, "transient": 2.0, "success_bound": 0.05},
     "controllers": {
@@ -161,8 +159,7 @@ PROCESS_DELAY = {
     "reference": {"value": [1.0, 0.0, 0.0]},              # r = 1 (6.36); z_d = [r, 0, 0]
     "disturbance": {"scale": 0.0},
     # 200 Hz = the thesis's fixed step 0.005 s (section 6.2.3: ODE8 at 0.005 s)
-    "loop": {"control_rate": 200.0, "duration": 10.0, "noise_pos": 0.0, "noise_vel": 0.0, "noise_seed": 0,
-             "quantization": 0.0, "delay_ticks": 0, "saturation": None},
+    "loop": _ideal_loop(200.0, 10.0),
     "metrics": {"start": 0.0, "stop": 10.0, "step": 0.05, "transient": 5.0, "band": 0.02, "success_bound": 0.05},
     "controllers": {
         # F from ξ, t_s by (6.34) and pole placement, P from (6.9) with R = 0.1 I; Υ (6.36): ϱ = 215.04,
@@ -176,20 +173,10 @@ PROCESS_DELAY = {
 
 
 def _build_process_delay(members: list[dict], controller: str, gains: dict) -> Built:
-    from controllers import nonlinear_surface as ns
     from mjsmc.plants import process_delay as pd
 
-    d0 = members[0]
-    h, _ = _loop_timing(d0["loop"])
-    params = _per_member_params(pd.ProcessDelayParams, members)
-    x0 = np.stack([_vector(d["initial"], "x", 3, "initial") for d in members])
-    plant = StateSpacePlant(pd.dynamics, x0, 1, params, h)
-    g = dict(gains)
-    a11, a12 = pd.A[:2, :2], pd.A[:2, 2:]                 # (6.32)
-    F = ns.design_F(a11, a12, ns.damping_poles(g.pop("xi"), g.pop("ts")))
-    P = ns.lyapunov_P(a11, a12, F, g.pop("R") * np.eye(2))
-    r = float(d0["reference"]["value"][0])
-    ctrl = ns.NonlinearSurfaceASMC(h, pd.A, pd.B, F=F, P=P, r=r, **g)
+    d0, h, plant = _state_space(members, pd.dynamics, pd.ProcessDelayParams, 3)
+    ctrl = _nonlinear_surface_ctrl(h, pd.A, pd.B, gains, float(d0["reference"]["value"][0]))   # (6.32)
     reference = ConstantReference(tuple(d0["reference"]["value"]))
     views = {"state x": ["q"], "input u": ["u"], "s and σ": ["ctrl/s", "ctrl/sigma"], "Υ": ["ctrl/upsilon"],
              "adaptive gain T̂": ["ctrl/T_hat"]}
@@ -203,8 +190,7 @@ TRIPLE_NONLINEAR = {
     "initial": {"x": [1.0, 0.0, -1.0]},
     "reference": {"value": [0.0, 0.0, 0.0]},
     "disturbance": {"scale": 0.0},
-    "loop": {"control_rate": 200.0, "duration": 20.0, "noise_pos": 0.0, "noise_vel": 0.0, "noise_seed": 0,
-             "quantization": 0.0, "delay_ticks": 0, "saturation": None},
+    "loop": _ideal_loop(200.0, 20.0),
     # Table 6.3: input performance over 0..20 s sampled every 0.01 s
     "metrics": {"start": 0.0, "stop": 20.0, "step": 0.01, "transient": 10.0, "band": 0.02, "success_bound": 0.05},
     "controllers": {
@@ -219,20 +205,11 @@ TRIPLE_NONLINEAR = {
 
 
 def _build_triple_nonlinear(members: list[dict], controller: str, gains: dict) -> Built:
-    from controllers import nonlinear_surface as ns
     from mjsmc.plants import integrator_chains as ic
 
-    d0 = members[0]
-    h, _ = _loop_timing(d0["loop"])
-    params = _per_member_params(ic.ChainParams, members)
-    x0 = np.stack([_vector(d["initial"], "x", 3, "initial") for d in members])
-    plant = StateSpacePlant(ic.dynamics_643, x0, 1, params, h)
+    d0, h, plant = _state_space(members, ic.dynamics_643, ic.ChainParams, 3)
     if controller == "nonlinear":
-        g = dict(gains)
-        a11, a12 = ic.A[:2, :2], ic.A[:2, 2:]
-        F = ns.design_F(a11, a12, ns.damping_poles(g.pop("xi"), g.pop("ts")))
-        P = ns.lyapunov_P(a11, a12, F, g.pop("R") * np.eye(2))
-        ctrl = ns.NonlinearSurfaceASMC(h, ic.A, ic.B, F=F, P=P, r=float(d0["reference"]["value"][0]), **g)
+        ctrl = _nonlinear_surface_ctrl(h, ic.A, ic.B, gains, float(d0["reference"]["value"][0]))
     else:
         ctrl = DefoortChain(h, **gains)
     reference = ConstantReference(tuple(d0["reference"]["value"]))
@@ -256,9 +233,7 @@ def _trms_data(kind: tuple[str, str], amplitude: list[float], disturbance: float
                       "phase": [0.0, 0.0], "offset": [0.0, 0.0]},
         # (4.89): 0.2 on both inputs [V] for 20 <= t <= 25 s (entering with the commands)
         "disturbance": {"scale": disturbance, "value": [0.2, 0.2], "start": 20.0, "stop": 25.0},
-        "loop": {"control_rate": 100.0, "substeps": 10, "integrator": "RK4", "duration": 50.0,
-                 "noise_pos": 0.0, "noise_vel": 0.0, "noise_seed": 0, "quantization": 0.0,
-                 "delay_ticks": 0, "saturation": None},
+        "loop": _ideal_loop(100.0, 50.0, substeps=10, integrator="RK4"),
         # success_bound: tracking is lost when yaw or pitch is more than 0.5 rad (half the yaw step)
         # off its reference after the 10 s transient (our nominal pitch is still 0.14 rad off at 10 s)
         "metrics": {"start": 0.0, "stop": 50.0, "step": 0.05, "transient": 10.0, "band": 0.02, "success_bound": 0.5},
@@ -299,9 +274,7 @@ def _vtol_data(variant: str = "vtol", scale: float = 1.0) -> dict:
         "disturbance": {"scale": 0.0},
         # 1 kHz control, 10 RK4 substeps of 0.1 ms (the thesis's RK4 step); 30 s because on σ = 0
         # the design's κ = 0.25 gives s a 4 s time constant
-        "loop": {"control_rate": 1000.0, "substeps": 10, "integrator": "RK4", "duration": 30.0,
-                 "noise_pos": 0.0, "noise_vel": 0.0, "noise_seed": 0, "quantization": 0.0,
-                 "delay_ticks": 0, "saturation": None},
+        "loop": _ideal_loop(1000.0, 30.0, substeps=10, integrator="RK4"),
         # every tick (a 0.05 s grid would hide a first-order SMC's chattering from TV); band_abs:
         # ε/(κ c1) = 0.05/(0.25·5) = 0.04 rad, the residual |e| the dead zone of (4.22) permits
         # (|σ| < ε keeps |s| < ε/κ through ṡ + κs = σ, and s = c1 e + ė keeps |e| < |s|max/c1)
@@ -329,8 +302,7 @@ VTOL_AIRCRAFT = {
     "initial": {"x": [2.0, -2.0, 1.0, 1.0]},                 # section 4.4.4
     "reference": {"value": [0.0, 0.0, 0.0, 0.0]},
     "disturbance": {"scale": 0.0},
-    "loop": {"control_rate": 1000.0, "duration": 20.0, "noise_pos": 0.0, "noise_vel": 0.0, "noise_seed": 0,
-             "quantization": 0.0, "delay_ticks": 0, "saturation": None},
+    "loop": _ideal_loop(1000.0, 20.0),
     # success_bound: every state within 0.1 after 10 s (the proposed controller's band, tests/test_vtol_aircraft.py)
     "metrics": {"start": 0.0, "stop": 20.0, "step": 0.05, "transient": 10.0, "success_bound": 0.1},
     "controllers": {"proposed": {}, "wen-cheng": {}},       # thesis defaults live in the controllers
@@ -419,12 +391,30 @@ def _per_member_params(cls, members: list[dict]):
     return cls(**{f: np.array([getattr(p, f) for p in each]) for f in cls.__dataclass_fields__ if not f.startswith("_")})
 
 
-def _build_triple_integrator(members: list[dict], controller: str, gains: dict) -> Built:
+def _state_space(members: list[dict], f, params_cls, n: int, nu: int = 1):
+    """(first member's data, control period h, batched StateSpacePlant of ``f``) for members
+    whose plant data are ``params_cls`` fields and whose ``initial.x`` has n entries."""
     d0 = members[0]
     h, _ = _loop_timing(d0["loop"])
-    params = _per_member_params(ti.TripleIntegratorParams, members)
-    x0 = np.stack([_vector(d["initial"], "x", 3, "initial") for d in members])
-    plant = StateSpacePlant(ti.dynamics, x0, 1, params, h)
+    x0 = np.stack([_vector(d["initial"], "x", n, "initial") for d in members])
+    return d0, h, StateSpacePlant(f, x0, nu, _per_member_params(params_cls, members), h)
+
+
+def _nonlinear_surface_ctrl(h: float, A: np.ndarray, B: np.ndarray, gains: dict, r: float):
+    """NonlinearSurfaceASMC with F and P designed by the stated procedure from ξ, t_s, R
+    ((6.34), pole placement, (6.9)) for a plant already in regular form (z2 = the last state)."""
+    from controllers import nonlinear_surface as ns
+
+    g = dict(gains)
+    n = A.shape[0]
+    a11, a12 = A[: n - 1, : n - 1], A[: n - 1, n - 1:]
+    F = ns.design_F(a11, a12, ns.damping_poles(g.pop("xi"), g.pop("ts")))
+    P = ns.lyapunov_P(a11, a12, F, g.pop("R") * np.eye(n - 1))
+    return ns.NonlinearSurfaceASMC(h, A, B, F=F, P=P, r=r, **g)
+
+
+def _build_triple_integrator(members: list[dict], controller: str, gains: dict) -> Built:
+    d0, h, plant = _state_space(members, ti.dynamics, ti.TripleIntegratorParams, 3)
     if controller == "atsm":
         ctrl = AdaptiveTSMLinear(ti.A, ti.B, h, **gains)
     else:
@@ -522,11 +512,7 @@ def _build_vtol_aircraft(members: list[dict], controller: str, gains: dict) -> B
     from controllers.adaptive_pi_surface import AdaptivePISurfaceSMC, WenChengSMC
     from mjsmc.plants import vtol_aircraft as va
 
-    d0 = members[0]
-    h, _ = _loop_timing(d0["loop"])
-    params = _per_member_params(va.VTOLParams, members)
-    x0 = np.stack([_vector(d["initial"], "x", 4, "initial") for d in members])
-    plant = StateSpacePlant(va.dynamics, x0, 2, params, h)
+    d0, h, plant = _state_space(members, va.dynamics, va.VTOLParams, 4, nu=2)
     ctrl = (AdaptivePISurfaceSMC if controller == "proposed" else WenChengSMC)(h, **gains)
     reference = ConstantReference(tuple(d0["reference"]["value"]))
     views = {"state x": ["q"], "inputs u": ["u"], "adaptive gains": ["ctrl/B_hat", "ctrl/phi2_hat"]}

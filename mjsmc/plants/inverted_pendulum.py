@@ -59,13 +59,20 @@ def perturbation(x1, x2):
     return 7.0 * np.sin(10.0 * x1) + np.cos(x2)
 
 
+def drift_and_gain(x, p: PendulumParams = ACTUAL):
+    """(f(x), g(x)) of (3.27) without Δ, x2' = f + g u: the two fractions of the standard form."""
+    x1, x2 = x[..., 0], x[..., 1]
+    mt = p.m_c + p.m
+    c, sn = np.cos(x1), np.sin(x1)
+    den = p.l * (4.0 / 3.0 - p.m * c ** 2 / mt)
+    return (p.g * sn - p.m * p.l * x2 ** 2 * c * sn / mt) / den, c / mt / den
+
+
 def pendulum_rhs(t: float, x, u, p: PendulumParams = ACTUAL, with_delta: bool = True):
     """(3.27) in the standard form, ``f(t, x, u, params)``: x = [x1, x2], u the cart force [N]."""
     x1, x2 = x[..., 0], x[..., 1]
-    mt = p.m_c + p.m
-    den = p.l * (4.0 / 3.0 - p.m * np.cos(x1) ** 2 / mt)
-    acc = (p.g * np.sin(x1) - p.m * p.l * x2 ** 2 * np.cos(x1) * np.sin(x1) / mt) / den \
-        + np.cos(x1) / mt / den * np.asarray(u)[..., 0]
+    f, g = drift_and_gain(x, p)
+    acc = f + g * np.asarray(u)[..., 0]
     if with_delta:
         acc = acc + p.delta_scale * perturbation(x1, x2)
     return np.stack([x2, acc], axis=-1)

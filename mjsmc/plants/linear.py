@@ -4,7 +4,7 @@ row products, per-member parameter columns, finite-field validation and the matc
 
 from __future__ import annotations
 
-from dataclasses import fields
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -39,3 +39,15 @@ def matched_linear(A: np.ndarray, B: np.ndarray, x, u, f_m: np.ndarray) -> np.nd
     """ẋ = A x + B (u + f_m) for a batch: x (N, n), u and f_m (N, m) -> (N, n)."""
     x = np.asarray(x, dtype=float)
     return rows_times(x, A) + rows_times(np.asarray(u, dtype=float) + f_m, B)
+
+
+@dataclass(frozen=True)
+class SinusoidParams:
+    """A matched perturbation amplitude · sin(omega · t) [units of u; rad/s]; fields may be (N,)
+    arrays, one value per batch member. Plants subclass it to set the printed defaults."""
+
+    amplitude: float = 1.0
+    omega: float = 10.0
+
+    def validate(self, prefix: str = "plant"):
+        return validate_finite(self, prefix)

@@ -33,10 +33,10 @@ import numpy as np
 from scipy.interpolate import pade
 
 from mjsmc.plants.linear import (
+    SinusoidParams,
     matched_linear,
     rows_times,
     sinusoid_in_time,
-    validate_finite,
 )
 from mjsmc.plants.validation import check_value
 
@@ -97,15 +97,12 @@ A, B, C = realisation(*transfer_function_630())   # derived; equals the printed 
 
 
 @dataclass(frozen=True)
-class ProcessDelayParams:
+class ProcessDelayParams(SinusoidParams):
     """f_m(x, t) = amplitude · sin(omega · t) (6.31 text: 0.5 sin(10 t)).  Fields may be (N,)
     arrays, one value per batch member."""
 
     amplitude: float = 0.5
     omega: float = 10.0
-
-    def validate(self, prefix: str = "plant") -> ProcessDelayParams:
-        return validate_finite(self, prefix)
 
 
 def matched_uncertainty(t: float, x: np.ndarray, params: ProcessDelayParams) -> np.ndarray:

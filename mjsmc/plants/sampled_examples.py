@@ -46,11 +46,11 @@ from scipy.signal import cont2discrete
 
 from mjsmc.errors import ConfigError
 from mjsmc.plants.linear import (
+    SinusoidParams,
     column,
     matched_linear,
     rows_times,
     sinusoid_in_time,
-    validate_finite,
 )
 from mjsmc.plants.validation import check_value
 
@@ -100,31 +100,21 @@ def compare_with_printed(tau: float = SISO_TAU) -> dict[str, np.ndarray]:
 
 
 @dataclass(frozen=True)
-class SISOParams:
+class SISOParams(SinusoidParams):
     """f_m(x, t) = amplitude · sin(omega · t) (printed 0.3 sin(2π t)).  Fields may be (N,) arrays."""
 
     amplitude: float = 0.3
     omega: float = 2.0 * math.pi
 
-    def validate(self, prefix: str = "plant") -> SISOParams:
-        _validate(self, prefix)
-        return self
-
 
 @dataclass(frozen=True)
-class MIMOParams:
+class MIMOParams(SinusoidParams):
     """f_m(x, t) = [amplitude sin(omega t), amplitude cos(omega t)] (printed 0.3, 4π)."""
 
     amplitude: float = 0.3
     omega: float = 4.0 * math.pi
 
-    def validate(self, prefix: str = "plant") -> MIMOParams:
-        _validate(self, prefix)
-        return self
 
-
-_validate = validate_finite
-_col = column
 
 
 def siso_uncertainty(t: float, x: np.ndarray, params: SISOParams) -> np.ndarray:
@@ -135,7 +125,7 @@ def siso_uncertainty(t: float, x: np.ndarray, params: SISOParams) -> np.ndarray:
 def mimo_uncertainty(t: float, x: np.ndarray, params: MIMOParams) -> np.ndarray:
     """f_m(x, t) of (6.91), (N, 2)."""
     n = np.asarray(x).shape[0]
-    a, w = _col(params.amplitude), _col(params.omega)
+    a, w = column(params.amplitude), column(params.omega)
     return np.broadcast_to(np.concatenate([a * np.sin(w * t), a * np.cos(w * t)], axis=1), (n, 2))
 
 

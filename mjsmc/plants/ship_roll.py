@@ -20,10 +20,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from mjsmc.plants.linear import (
+    SinusoidParams,
     matched_linear,
     rows_times,
     sinusoid_in_time,
-    validate_finite,
 )
 
 A = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-2.0, -2.7, -1.7]])   # (6.38)
@@ -38,14 +38,11 @@ def transfer_function() -> tuple[np.ndarray, np.ndarray]:
 
 
 @dataclass(frozen=True)
-class ShipRollParams:
+class ShipRollParams(SinusoidParams):
     """f_m(x, t) = amplitude · sin(omega · t) (printed: sin(10 t)).  Fields may be (N,) arrays."""
 
     amplitude: float = 1.0
     omega: float = 10.0
-
-    def validate(self, prefix: str = "plant") -> ShipRollParams:
-        return validate_finite(self, prefix)
 
 
 def matched_uncertainty(t: float, x: np.ndarray, params: ShipRollParams) -> np.ndarray:
