@@ -13,7 +13,7 @@ u = −s A x − (B̂0 + B̂1‖x‖ + η) σ/‖σ‖, B̂̇_i = θ_i ‖σ‖ 
 :class:`AdaptivePISurfaceSMC` is the proposed second-order law (4.108)-(4.126):
 σ' = s x − B⁺(A + BK) ∫x dτ (4.108), l = σ̇' + κσ' (4.114),
 u̇ = −[ṡAx + sAẋ − B⁺(A+BK)ẋ + κσ̇'] − (B̂0 + B̂1‖x‖) sign l − τ l − η sign l (4.117)-(4.122),
-B̂̇_i = −λ B̂_i + θ_i ‖l − ℘‖ ‖x‖^i (4.126, and the laws printed in section 4.4.4); u is the
+B̂̇_i = −λ B̂_i + θ_i ‖l − ℘‖ ‖x‖^i ((4.126) and the laws printed in section 4.4.4); u is the
 integral of u̇, so u is continuous.
 
 Every adaptive state (φ̂2, B̂_i, ∫x, and u for the proposed law) is integrated by forward Euler
@@ -22,6 +22,50 @@ and the new states (and the command held on [t_k, t_k+1)) are state + h·rate. T
 measure ``meas["x"]`` (N, 4); the proposed law also uses ``meas["xdot"]`` when
 ``xdot="exact"`` (the default). The reference is ignored: the task is stabilisation to x = 0.
 Ambiguities and how they are resolved: docs/vtol-aircraft.md.
+
+Equations (one per line; "not computed" marks the derivation and proof steps of the ranges)
+-------------------------------------------------------------------------------------------
+The adaptive surface, :class:`AdaptiveSurface` (section 4.4.2), shared by both laws:
+
+(4.97)   σ = s(t) x: ``s_times(N, x)`` (``sigma`` in both ``update`` methods)
+(4.98)   s(t) = B⁺ + N(t)W_g, B⁺ = (BᵀB)⁻¹Bᵀ: ``s_times``, ``Bp``
+(4.99)   [z; σ] = [W_g; s(t)] x: ``z = _rows_times(x, g.Wg)`` and ``sigma`` in ``update``
+(4.100)  M(t)⁻¹ = [W(t) B], W(t) = W_g⁺ − BN(t): only W_g⁺ is formed (``Wgp``), W(t) never is
+(4.101)  x = W(t)z + Bσ: used to write s(t)AW(t)z + s(t)ABσ as s(t)A x (``sA_times``)
+(4.102)  ż of the transformed plant: derivation, not computed
+(4.103)  σ̇ of the transformed plant: derivation, not computed
+(4.104)  Ā = W_g A W_g⁺, B̄ = W_g A B: ``Abar``, ``Bbar``
+(4.105)  N(t) = K2 + [φ̂2(t) + ρ]B̄⁺, K2 = B̄⁺Ā: ``AdaptiveSurface.N``, ``K2``, ``Bbarp``
+(4.106)  φ̂2 = ∫θ‖z‖² dτ + φ̂2(t0): ``phi2_dot`` / the ``self.phi2`` update (forward Euler)
+(4.107)  V̇2 ≤ −ρ‖z‖² (proof of Theorem 4.1): not computed
+
+The proposed law, :class:`AdaptivePISurfaceSMC.update` (section 4.4.2):
+
+(4.108)  σ' = s(t)x − B⁺(A + BK)∫x dτ: ``sig_pi`` (``Kpi`` = B⁺(A + BK), ∫x is ``self.I``)
+(4.109)  Re λ(A + BK) < 0: K placed at ``poles`` by :func:`place_K` (or given)
+(4.110)  σ̇' = ṡx + sẋ − B⁺(A + BK)x: ``sig_pi_dot``, from ẋ instead of the expanded form
+(4.111)  d = Ṅz + ξ + s p: its known part Ṅz = θ‖W_g x‖²B̄⁺W_g x is in ``sig_pi_dot`` (ξ, p unknown)
+(4.112)  σ̈': not formed; its known terms ṡAx + sAẋ − B⁺(A+BK)ẋ make up ``ueq``
+(4.113)  ‖ḋ‖ ≤ Σ B̄_i‖x‖^i, used with r = 1: ``gain = B̂0 + B̂1‖x‖``
+(4.114)  l = σ̇' + κσ': ``l``
+(4.115)  l̇ expanded: derivation, not computed
+(4.116)  l̇ = Φ + ψu̇ with ψ = 1: derivation, not computed
+(4.117)  u̇_eq = −[ṡAWz + … − B⁺(A + BK)(Ẇz + Wż + Bσ̇) + κσ̇'] if l ≠ 0: ``ueq``
+(4.118)  u̇_adp = −Σ B̂_i‖x‖^i sign l: ``uadp``
+(4.119)  B̂̇_i = −θ_iρ_iB̂_i + θ_i‖l‖‖x‖^i: ``Bdot`` with wp = 0 (the leak is λ = ``leak``)
+(4.120)  u̇_s = −τ l − η sign l: ``us``
+(4.121)  u̇ = u̇_eq + u̇_adp + u̇_s: ``udot``, 0 where l = 0 (``active``); u = ∫u̇ (``self.u``)
+(4.122)  u̇ in full (Theorem 4.2): ``udot``
+(4.123)  Lyapunov function V0 of the proof: not computed
+(4.124)  V̇0 ≤ −η‖l‖ − τl² + ρ_iB̄_i²/4 (proof step): not computed
+(4.125)  ultimate bound on l: not computed
+(4.126)  B̂̇_i = −θ_iρ_iB̂_i + θ_i‖l − ℘‖‖x‖^i: ``Bdot`` (``dev`` = ‖l − ℘‖, leak λ = ``leak``)
+
+Wen and Cheng's law, :class:`WenChengSMC.update` (section 4.4.3):
+
+(4.127)  u = u_f + u_adp + u_s: ``u``
+(4.128)  u_f = −s(t)AW(t)z − s(t)ABσ = −s(t)A x, u_adp, u_s = −η σ/‖σ‖: ``u`` (``sA_times``, ``unit``)
+(4.129)  B̂̇_i = θ_i‖x‖^i if σ ≠ 0: ``Bdot`` (adapt ``printed``; ``sigma`` multiplies by ‖σ‖)
 """
 
 from __future__ import annotations
@@ -29,23 +73,14 @@ from __future__ import annotations
 import numpy as np
 from scipy.signal import place_poles
 
-from controllers.base import Controller
-from controllers.multivariable import _dot, _rows_times
+from mjsmc.controllers.base import Controller
 from mjsmc.errors import ConfigError
-from mjsmc.plants import vtol_aircraft as vtol
+from mjsmc.rowops import member_times as _mv
+from mjsmc.rowops import row_dot as _dot
+from mjsmc.rowops import row_norm as _norm
+from mjsmc.rowops import rows_times as _rows_times
 
 XDOT_SOURCES = ("exact", "nominal")
-
-
-def _mv(M: np.ndarray, X: np.ndarray) -> np.ndarray:
-    """Row-wise M x for a shared M (a, b) or per-member M (N, a, b); element-wise sums."""
-    if M.ndim == 2:
-        return _rows_times(X, M)
-    return np.sum(M * X[:, None, :], axis=-1)
-
-
-def _norm(X: np.ndarray) -> np.ndarray:
-    return np.sqrt(_dot(X, X))
 
 
 def _nonneg(name: str, **vals) -> None:
@@ -54,7 +89,7 @@ def _nonneg(name: str, **vals) -> None:
             raise ConfigError(f"{name}.{key} must be a finite number >= 0, got {v!r}")
 
 
-def place_K(A=vtol.A, B=vtol.B, poles=vtol.POLES) -> np.ndarray:
+def place_K(A, B, poles) -> np.ndarray:
     """K (m, n) with eig(A + B K) = poles (scipy's place_poles gives A − B K_pp, so K = −K_pp)."""
     return -place_poles(np.asarray(A, float), np.asarray(B, float), np.asarray(poles, float)).gain_matrix
 
@@ -62,7 +97,7 @@ def place_K(A=vtol.A, B=vtol.B, poles=vtol.POLES) -> np.ndarray:
 class AdaptiveSurface:
     """The geometry of section 4.4.2 and N(t) of (4.105)."""
 
-    def __init__(self, A=vtol.A, B=vtol.B, Wg=vtol.WG, rho: float = 0.1971, name: str = "surface") -> None:
+    def __init__(self, A, B, Wg, rho: float = 0.1971, name: str = "surface") -> None:
         self.A, self.B, self.Wg = (np.asarray(M, dtype=float) for M in (A, B, Wg))
         n, m = self.B.shape
         if self.A.shape != (n, n) or self.Wg.shape != (n - m, n):
@@ -106,7 +141,7 @@ class WenChengSMC(Controller):
 
     def __init__(self, dt: float, *, theta: float = 0.3, theta0: float = 0.21, theta1: float = 0.27,
                  eta: float = 4.0, rho: float = 1.0, B0_init: float = 0.0, B1_init: float = 0.0,
-                 adapt: str = "sigma", A=vtol.A, B=vtol.B, Wg=vtol.WG) -> None:
+                 adapt: str = "sigma", A, B, Wg) -> None:
         super().__init__(dt)
         _nonneg(self.name, theta=theta, theta0=theta0, theta1=theta1, eta=eta, B0_init=B0_init, B1_init=B1_init)
         if adapt not in ("sigma", "printed"):
@@ -169,8 +204,7 @@ class AdaptivePISurfaceSMC(Controller):
     def __init__(self, dt: float, *, theta: float = 0.1474, rho: float = 0.1971, theta0: float = 0.1271,
                  theta1: float = 0.1251, leak: float = 0.151, eta: float = 2.0, tau: float = 1.0,
                  kappa=(1.25, 1.25), wp: float = 0.01, B0_init: float = 1.0, B1_init: float = 1.0,
-                 poles=vtol.POLES, K=None, u_init=(0.0, 0.0), xdot: str = "exact",
-                 A=vtol.A, B=vtol.B, Wg=vtol.WG) -> None:
+                 poles=None, K=None, u_init=(0.0, 0.0), xdot: str = "exact", A, B, Wg) -> None:
         super().__init__(dt)
         _nonneg(self.name, theta=theta, theta0=theta0, theta1=theta1, leak=leak, eta=eta, tau=tau, wp=wp,
                 B0_init=B0_init, B1_init=B1_init)
@@ -180,6 +214,8 @@ class AdaptivePISurfaceSMC(Controller):
         m = g.B.shape[1]
         self.kappa = np.broadcast_to(np.asarray(kappa, dtype=float), (m,)).copy()
         _nonneg(self.name, kappa=float(np.min(self.kappa)))
+        if K is None and poles is None:
+            raise ConfigError(f"{self.name}: give the poles of A + BK or K")
         self.K = place_K(g.A, g.B, poles) if K is None else np.asarray(K, dtype=float)
         if self.K.shape != (m, g.A.shape[0]):
             raise ConfigError(f"{self.name}.K must be {m}x{g.A.shape[0]}, got {self.K.shape}")

@@ -13,13 +13,19 @@ The thesis assumes an exact robust differentiator (Remark 5.4). Offered sources:
   period); realisable, exact after a finite transient up to O(L h) where |q⃛| ≤ L. Its first
   tick returns the nominal estimate, which also initialises z1. Gains default to the
   thesis's VTOL values λ1 = 100, λ2 = 200 (4.138), i.e. they cover |q⃛| < 200 rad/s³.
+
+Equations (one per line)
+------------------------
+(4.86)   Levant's differentiator, here on f = q̇ (z1 ≈ q̈): the ``levant`` branch of ``__call__``
+(4.138)  its thesis gains λ1 = 100, λ2 = 200: :data:`LEVANT_THESIS_GAINS`
+(5.28)   M0 q̈ + C0 q̇ + G0 = τ solved for q̈ (τ_d, F unknown): the ``nominal`` source (``forward_accel``)
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from controllers.observers import LevantDifferentiator
+from mjsmc.controllers.observers import LevantDifferentiator
 from mjsmc.errors import ConfigError
 
 SOURCES = ("exact", "nominal", "difference", "levant")

@@ -20,6 +20,42 @@ plant itself stays continuous, so the design is checked against the real sampled
 Closed loop (exact for the model (6.49), derived in docs/thesis-notes.md 6-14):
 x(k+1) = (φ + Γ_τ K) x(k) + Γ_τ Υ Γ_τᵀ P (φ + Γ_τ K) x(k) + δ(k) − 2Π δ(k−1) + Π δ(k−2),
 with δ(k) the sampled disturbance's effect and Π = Γ_τ(GΓ_τ)⁻¹G; cf. (6.72).
+
+Equations (one per line; "not computed" marks the derivation steps of the ranges)
+---------------------------------------------------------------------------------
+(6.45)  ẋ = A x + B(u + f_m), y = C x: the continuous plant, simulated by the plant, not here
+(6.47)  φ_τ = e^{Aτ}, Γ_τ = ∫_0^τ e^{At}B dt: ``discretise`` (mjsmc.sampled_data) in :func:`design`
+(6.49)  x(k+1) = φ_τx(k) + Γ_τu(k) + Γ_τd(k): the model ``phi``, ``gamma``; d̂ from it (``resid``)
+(6.50)  σ(k) = Gx(k) − Gx(0) + h(k): ``sigma`` in ``DiscreteISM.update``
+(6.51)  h(k) = h(k−1) − (GΓ_τu_c(k−1) + Gφ_τx(k−1)): the ``self.h`` update
+(6.53)  u(k) = u_c(k) + u_eq(k): ``u = uc + ueq``
+(6.55)  u_eq with the true d(k): not computed (d(k) is unknown); GΓ_τ invertible is checked
+(6.56)  u_eq = (GΓ_τ)⁻¹(Gx(0) − GΓ_τd̂(k) − h(k)), d̂(k) = d(k−1): ``ueq``, ``d_hat``
+(6.57)  u(k) of the discrete ISM (rho = 0, u_c = K x): ``u``
+(6.61)  u_c = u_L + u_N: ``uc``
+(6.62)  u_L = K x + L r with r = 0: ``rows_times(x, self.K)``
+(6.63)  u_N = Υ(r, y)Γ_τᵀP(φ + Γ_τK)x, φ = φ_τ + Γ_τ(GΓ_τ)⁻¹G: ``ups[:, None] * rows_times(x, self.N)``
+        in ``uc``; N = :func:`cnf_row`, φ = :func:`ism_phi`
+(6.64)  P = (φ + Γ_τK)ᵀP(φ + Γ_τK) + R: :func:`design_P`
+(6.65)  u_c = K x + Υ(r, y)Γ_τᵀP(φ + Γ_τK)x: ``uc``
+(6.66)  u(k) of the CNF-ISM (rho > 0): ``u``
+(6.67)  x(k+1) = φ_τx(k) + Γ_τu(k) + Γ_τd(k) ((6.49) restated): the model behind ``d_hat``
+(6.68)  closed loop with u = u_c + u_eq substituted: derivation, not computed
+(6.69)  closed loop with (6.56) substituted: derivation, not computed
+(6.70)  closed loop in terms of σ(k): derivation, not computed
+(6.71)  σ(k) = GΓ_τ(d(k−1) − d(k−2)): not computed (the logged ``sigma`` shows it)
+(6.72)  closed loop x(k+1): not computed (its corrected form is the "Closed loop" above)
+(6.73)  x(k+1) = (φ_τ + Γ_τ(GΓ_τ)⁻¹G + Γ_τK)x + …: the matrix is ``ism_phi`` + Γ_τK (design_K/P)
+(6.34)  ω_n = 4/(ξ t_s), z = exp(sτ): :func:`discrete_poles`
+(6.82)  K by pole placement (SISO): :func:`design_K` (or the printed K given)
+(6.83)  Υ(r, y) = −ϱ exp(−ψ(y − r)²): ``DiscreteISM.upsilon``
+(6.84)  P of the SISO example: :func:`design_P` with R = 10 I (in :func:`design`)
+(6.86)  G = (Γ_τᵀΓ_τ)⁻¹Γ_τᵀ: :func:`pseudo_inverse_G`
+(6.87)  G of the SISO example: :func:`pseudo_inverse_G` of its Γ_τ (in :func:`design`)
+(6.92)  Υ = −57.3871 exp(−8y²) (MIMO): ``DiscreteISM.upsilon`` with the scenario's ϱ, ψ
+(6.93)  K of the MIMO example: passed in as ``K`` (the scenario negates the print); or :func:`design_K`
+(6.94)  P of the MIMO example: :func:`design_P` with R = 0.1 I (in :func:`design`)
+(6.95)  G of the MIMO example: passed in as ``G`` (printed, from [7])
 """
 
 from __future__ import annotations
@@ -30,9 +66,10 @@ import numpy as np
 from scipy.linalg import solve_discrete_lyapunov
 from scipy.signal import place_poles
 
-from controllers.base import Controller
+from mjsmc.controllers.base import Controller
 from mjsmc.errors import ConfigError
-from mjsmc.plants.linear import rows_times
+from mjsmc.rowops import rows_times
+from mjsmc.sampled_data import discretise
 
 
 def discrete_poles(xi: float, ts: float, tau: float) -> np.ndarray:
@@ -86,8 +123,8 @@ class DiscreteISM(Controller):
     element-wise row sum (``rows_times``), so a batch member equals its single run bit for bit.
     """
 
-    def __init__(self, dt: float, phi, gamma, G, K, *, C, rho: float = 0.0, psi: float = 0.0, r: float = 0.0,
-                 P=None, name: str = "controller") -> None:
+    def __init__(self, dt: float, phi, gamma, G, K, *, C, rho: float = 0.0, psi: float = 0.0,
+                 r: float | None = 0.0, P=None, name: str = "controller") -> None:
         super().__init__(dt)
         self.phi, self.gamma = np.asarray(phi, float), np.asarray(gamma, float)
         n, m = self.gamma.shape
@@ -99,7 +136,9 @@ class DiscreteISM(Controller):
         for key, v in (("rho", rho), ("psi", psi)):
             if not (np.isfinite(v) and v >= 0):
                 raise ConfigError(f"controller.{key} must be >= 0, got {v!r}")
-        self.rho, self.psi, self.r = float(rho), float(psi), float(r)
+        self.rho, self.psi = float(rho), float(psi)
+        self.r = None if r is None else float(r)          # None: the set-point read from the reference
+        self._r_given = self.r is not None
         self.N = np.zeros((m, n))
         if self.rho > 0:
             if P is None:
@@ -117,6 +156,8 @@ class DiscreteISM(Controller):
         return -self.rho * np.exp(-self.psi * (y - self.r) ** 2)
 
     def reset(self, t: float, meas, ref) -> np.ndarray:
+        if not self._r_given:                        # the set-point of Υ = y_d of the (constant) reference
+            self.r = float(np.asarray(ref[0], dtype=float).reshape(-1)[0])
         x = np.asarray(meas["x"], float)
         nb, m = x.shape[0], self.gamma.shape[1]
         self.x0 = x.copy()
@@ -146,3 +187,33 @@ class DiscreteISM(Controller):
 
     def signals(self) -> dict[str, np.ndarray]:
         return dict(self._sig)
+
+
+def design(dt: float, A, B, C, gains: dict, r: float | None = None) -> DiscreteISM:
+    """The section 6.3 design procedure: a :class:`DiscreteISM` on the ZOH model (6.49) of the
+    nominal (A, B) at τ = ``dt``, from the scenario's gains.
+
+    G: given, or (6.86) :func:`pseudo_inverse_G`. K: given, or placed (:func:`design_K`) at a
+    printed dominant pair ``dominant`` = [re, im] (or the pair :func:`discrete_poles` gives for
+    ``xi``, ``ts``) and ``far_pole``. P: (6.64) :func:`design_P` with R = ``R``·I, when rho > 0."""
+    g = dict(gains)
+    phi, gamma = discretise(A, B, dt)
+    n, m = gamma.shape
+    G = np.asarray(g.pop("G"), float) if "G" in g else pseudo_inverse_G(gamma)
+    if "K" in g:
+        K = np.asarray(g.pop("K"), float)
+    else:
+        if "dominant" in g:           # a printed dominant pair re ± j·im
+            re, im = np.asarray(g.pop("dominant"), float)
+            pair = np.array([complex(re, im), complex(re, -im)])
+        else:                         # from ξ, t_s by (6.34) and z = exp(sτ)
+            pair = discrete_poles(g.pop("xi"), g.pop("ts"), dt)
+        poles = np.append(pair, g.pop("far_pole"))
+        K = design_K(phi, gamma, G, poles)
+    for name, M in (("G", G), ("K", K)):
+        if M.shape != (m, n) or not np.all(np.isfinite(M)):
+            raise ConfigError(f"controller.{name} must be a finite {m}x{n} matrix, got {M.tolist()!r}")
+    R = g.pop("R")
+    rho = g.pop("rho")
+    P = design_P(phi, gamma, G, K, R * np.eye(n)) if rho > 0 else None
+    return DiscreteISM(dt, phi, gamma, G, K, C=C, rho=rho, P=P, r=r, **g)

@@ -18,16 +18,31 @@ sampled implementation has; the thesis's Simulink model is not described), zero 
 tick. The nominal model (a, b) is the controller's, never the plant's: :class:`ChainModel`
 (measurements ``x``, ``xdot`` of a state-space chain) or :class:`PendulumModel` (the cart-pole's
 ``q``, ``qdot``, ``qddot`` and the nominal (3.27) without Δ, tracking a reference).
+
+Equations (one per line)
+------------------------
+(3.7)   regular form ż_n = ā(z) + b̄(z)u + ΔF: ``ChainModel.evaluate`` returns (z, ż_n, ā, b̄)
+(3.9)   w_nom = −Σ k_i sign(z_i)|z_i|^{α_i}: ``_ChainISM.w_nom``
+(3.10)  s = z_n − z_n(0) − ∫w_nom dt: ``_ChainISM._surface`` (∫w_nom is ``self.I``)
+(3.11)  ṡ = ż_n − w_nom: ``sdot`` in ``AdaptiveIntegralSMC.update``
+(3.13)  u = b̄⁻¹(−ā + w_nom − G sign s): ``u`` in ``IntegralSMC.update``
+(3.17)  σ = ṡ + κ s: ``sigma`` in ``AdaptiveIntegralSMC.update``
+(3.21)  u̇ with a fixed gain ρ: ``udot`` with nu = 0 (T̂ stays at T0 = ρ)
+(3.22)  u̇ = −b̄⁻¹{ȧ + ḃu − ẇ_nom + κ(ż_n − w_nom) + T̂ sign σ}: ``udot``; u = ∫u̇ (``self.u``)
+(3.23)  T̂̇ = ν|σ|: the ``self.T`` update (epsilon = 0)
+(3.25)  T̂̇ = ν|σ| for |σ| ≥ ε, 0 inside the dead zone: the ``self.T`` update
+(3.27)  nominal cart-pole ẋ2 = f(x) + g(x)u without Δ: ``PendulumModel.evaluate`` (``drift_and_gain``)
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from controllers.base import Controller, spow
-from controllers.twisting import defoort_exponents
+from mjsmc.controllers.base import Controller, spow
+from mjsmc.controllers.twisting import defoort_exponents
 from mjsmc.errors import ConfigError
 
 
@@ -166,16 +181,15 @@ class AdaptiveIntegralSMC(_ChainISM):
 @dataclass(frozen=True)
 class PendulumModel(ChainModel):
     """The nominal (3.27) without Δ for tracking x_d (section 3.4.2): z = [x1 − x_d, x2 − ẋ_d],
-    ż2 = f(x) − ẍ_d + g(x) u, so a = f(x) − ẍ_d and b = g(x). ``params`` is the controller's
-    nominal :class:`mjsmc.plants.inverted_pendulum.PendulumParams`."""
+    ż2 = f(x) − ẍ_d + g(x) u, so a = f(x) − ẍ_d and b = g(x). ``drift_and_gain`` maps the
+    state x (N, 2) to (f, g) of the controller's *nominal* model (the scenario binds it to the
+    nominal parameters; the controller never sees the actual plant's)."""
 
-    params: object = None
+    drift_and_gain: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] | None = None
 
     def evaluate(self, meas, ref):
-        from mjsmc.plants.inverted_pendulum import drift_and_gain
-
         x = np.concatenate([meas["q"], meas["qdot"]], axis=1)
         xd, xd1, xd2 = (float(ref[i][0]) for i in range(3))
         z = np.stack([x[:, 0] - xd, x[:, 1] - xd1], axis=1)
-        f, g = drift_and_gain(x, self.params)
+        f, g = self.drift_and_gain(x)
         return z, meas["qddot"][:, 0] - xd2, f - xd2, g

@@ -12,27 +12,76 @@ One single-input subsystem Ė = A E + B u + ΔF (regular form (4.2), (4.41)-(4.4
 :class:`AdaptiveSMCLaw` is that law on (E, Ė) arrays with a leading batch axis, reusable by any
 plant that supplies its error state; :class:`FirstOrderSMCLaw` is the sign-switching first-order
 SMC on the same surface, the chattering reference.
+
+Equations (one per line; "not computed" marks the proof steps inside the ranges above)
+--------------------------------------------------------------------------------------
+Section 4.2, the law of :class:`AdaptiveSMCLaw` (``rates`` and ``step``):
+
+(4.2)   regular form of ẋ = Ax + Bu + f: the form the nominal (A, B) is given in, not computed
+(4.3)   s = c x: ``_surface``
+(4.12)  ṡ = c(Ax + Bu + f): ``sd`` (sdot ``exact``: c Ė measured; ``nominal``: c ``Edot_nom``)
+(4.15)  σ = ṡ + κ s: ``sigma``
+(4.17)  σ̇ expanded: its known coefficients cA² + κcA and cAB + κcB are ``_gE`` and ``_gu``
+(4.18)  reaching law σ̇ = −k1σ − k2 sign σ: the gains ``k1`` and T̂ in ``udot``
+(4.19)  u̇ with a fixed k2: ``udot`` with rate = 0 (T̂ stays at T0 = k2)
+(4.22)  u̇ = −(cB)⁻¹[(cA² + κcA)x + (cAB + κcB)u + k1σ + T̂ sign σ]: ``udot``
+(4.23)  T̂̇ = (1/γ)|σ|: ``Tdot`` (epsilon = 0)
+(4.25)  T̂̇ with the dead zone |σ| < ε: ``Tdot``
+
+Section 4.3, the TRMS (:class:`TwinRotorSMC`, one :class:`AdaptiveSMCLaw` per subsystem):
+
+(4.30)  pseudo-decoupled subsystems ẋ_h, ẋ_v: one law per subsystem in ``TwinRotorSMC.laws``
+(4.40)  error vectors e = z − r: ``TwinRotorSMC.errors``
+(4.41)  Ė_v = A_v E_v + B_v u_v + ΔF_v: the vertical law's (A, B); ``Edot_nom`` in ``step``
+(4.42)  Ė_h = A_h E_h + B_h u_h + ΔF_h: the horizontal law's (A, B); ``Edot_nom`` in ``step``
+(4.43)  s_h = c_h E_h: ``_surface`` (c3 None)
+(4.44)  ṡ_h = c_h Ė_h: ``sd``
+(4.45)  s̈_h expanded: derivation, not computed
+(4.46)  ẏ1 = y2, ẏ2 = F + G v_h (chain of integrators in u̇_h): derivation, not computed
+(4.47)  σ_h = ṡ_h + κ_h s_h: ``sigma``
+(4.48)  σ̇_h = ẏ2 + κ_h ẏ1: derivation, not computed
+(4.49)  ẏ1, ẏ2 substituted: derivation, not computed
+(4.50)  σ̇_h expanded: the coefficients ``_gE``, ``_gu``
+(4.51)  reaching law σ̇_h = −k1h σ_h − k2h sign σ_h: ``k1`` and T̂ in ``udot``
+(4.52)  u̇_h with a fixed k2h: ``udot`` with rate = 0
+(4.53)  u̇_h with T̂_h: ``udot``
+(4.54)  u_h = ∫u̇_h dτ: ``u + self.dt * udot`` in ``step``
+(4.55)  T̂̇_h = (1/γ_h)|σ_h|: ``Tdot``
+(4.56)  V̇_1h ≤ −η_h|σ_h| (proof step): not computed
+(4.57)  T̂̇_h with the dead zone |σ_h| < ε_h: ``Tdot``
+(4.66)  Ė_v = A_v E_v + B_v u_v + ΔF_v ((4.41) restated): ``Edot_nom``
+(4.67)  s_v = c_v E_v + c_3v ∫e_1v dτ: ``_surface`` with c3 (∫e1 is ``self.I``)
+(4.68)  ṡ_v = c_v Ė_v + c_3v e_1v: ``sd`` (c3 branch)
+(4.69)  s̈_v expanded: derivation, not computed
+(4.70)  σ̇_v expanded: ``_gE``, ``_gu`` and c_3v ė_1v + κ c_3v e_1v (``pi``)
+(4.71)  reaching law σ̇_v = −k1v σ_v − k2v sign σ_v: ``k1`` and T̂ in ``udot``
+(4.72)  u̇_v with a fixed k2v: ``udot`` with rate = 0
+(4.73)  u̇_v with T̂_v: ``udot`` (with ``pi``)
+(4.74)  u_v = ∫u̇_v dτ: ``u + self.dt * udot`` in ``step``
+(4.75)  T̂̇_v = (1/γ_v)|σ_v|: ``Tdot``
+(4.76)  V̇_1v ≤ −η_v|σ_v| (proof step): not computed
+(4.77)  T̂̇_v with the dead zone |σ_v| < ε_v: ``Tdot``
+(4.86)  Levant's differentiator for ṡ: sdot ``levant`` (controllers/observers.py)
+
+Section 4.5, the 1-DOF VTOL (:class:`ObserverBasedSMC`: the law (4.22) on the ESO's estimate):
+
+(4.134)  LESO ż_i = z_{i+1} − δ_i e1, …: the ``observer`` (``LinearESO``) giving E = [x̂1 − r, x̂2]
+(4.135)  extended model Ẋ = AX + Bu + Ev: inside ``LinearESO`` (controllers/observers.py)
+(4.136)  A, B, C of the extended model: inside ``LinearESO``
+(4.137)  Ż = AZ + Bu + L(y − CZ): ``self.observer.update`` in ``ObserverBasedSMC.update``
+(4.138)  Levant's derivative estimator for ṡ: the law's sdot ``levant``
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from controllers.base import Controller
+from mjsmc.controllers.base import Controller
 from mjsmc.errors import ConfigError
+from mjsmc.rowops import row_dot as _dot
+from mjsmc.rowops import rows_times as _rows_times
 
 SDOT_SOURCES = ("exact", "nominal", "difference", "levant")
-
-
-def _dot(X: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Row-wise X @ v as an element-wise sum: unlike BLAS, its rounding does not depend on the
-    batch size, so a batch member equals its single run bit for bit."""
-    return np.sum(X * v, axis=-1)
-
-
-def _rows_times(X: np.ndarray, A: np.ndarray) -> np.ndarray:
-    """Row-wise X @ Aᵀ (each row x -> A x), batch-size independent like :func:`_dot`."""
-    return np.sum(X[:, None, :] * A[None, :, :], axis=-1)
 
 
 class AdaptiveSMCLaw:
@@ -84,7 +133,7 @@ class AdaptiveSMCLaw:
         self.s_prev = None
         self._lev = None
         if self.sdot_source == "levant":
-            from controllers.observers import LevantDifferentiator
+            from mjsmc.controllers.observers import LevantDifferentiator
 
             self._lev = LevantDifferentiator(self.levant_gains[0], self.levant_gains[1], self.dt,
                                              substeps=self.levant_substeps)

@@ -9,6 +9,35 @@
 - On s = 0 the error obeys ė1 = (a11 − a12 F + a12 Υ a12ᵀ P) e1 (6.13): :func:`sliding_matrix`.
 
 - :class:`NonlinearSurfaceASMC`: the adaptive law (6.18), (6.22)-(6.24) on that surface.
+
+Equations (one per line)
+------------------------
+(6.5)   ż = A_reg z + B u + B f_m: the nominal (A, B) of :class:`NonlinearSurfaceASMC` (``Az``, ``A2z``)
+(6.6)   A_reg = [[a11, a12], [a21, a22]], B = [0, B2]ᵀ: a11, a12 sliced from A in :func:`design`
+(6.7)   cᵀ(t) = [F − Υ(r, y)a12ᵀP, 1]: :func:`surface_row`; ``NonlinearSurfaceASMC._rows``
+(6.8)   s = cᵀ(t)e, e = z − z_d: ``s`` in ``_terms``
+(6.9)   (a11 − a12F)ᵀP + P(a11 − a12F) = −R: :func:`lyapunov_P`
+(6.13)  ė1 = (a11 − a12F + a12Υa12ᵀP)e1 on s = 0: :func:`sliding_matrix`
+(6.15)  ṡ = ċᵀe + cᵀż (z_d constant): ``sdot`` in ``_terms``
+(6.16)  s̈: not formed; its known terms (c̈ᵀe, 2ċᵀA z, cᵀA²z, …) make up ``bracket``
+(6.18)  σ = ṡ + κ s: ``sigma`` in ``update``
+(6.20)  σ̇ expanded: its known terms are ``bracket`` less k1σ + T̂ sign σ
+(6.21)  reaching law σ̇ = −k1σ − k2 sign σ: ``k1`` and T̂ in ``bracket``
+(6.22)  u̇ = −(cᵀB)⁻¹[cᵀA²z + 2ċᵀAz + c̈ᵀe + cᵀABu + 2ċᵀBu + k1σ + k2 sign σ + κṡ]: ``udot``, nu = 0
+(6.23)  the same with T̂ for k2: ``udot = -bracket / cB`` (with (6.22)'s 2ċᵀA z, see the class)
+(6.24)  T̂̇ = ν|σ|, frozen while |σ| < ε: the ``self.T`` update
+(6.26)  Υ = −ϱ exp(−ψ(y − r)²): :func:`upsilon_gaussian` (:func:`upsilon_gaussian_derivatives`)
+(6.27)  Υ = −ϱ exp(−ψ|y − r|): :func:`upsilon_laplace`
+(6.28)  Υ = −ϱ/(1 − e⁻¹)(exp(−(1 − (y − y0)/(r − y0))²) − e⁻¹): :func:`upsilon_shifted`
+(6.32)  a11, a12 of the process-delay plant (6.31): sliced from A in :func:`design`
+(6.33)  cᵀ(t) of (6.7) recalled: :func:`surface_row`
+(6.34)  ω_n = 4/(ξ t_s): :func:`damping_poles`; F by pole placement in :func:`design_F`
+(6.35)  P of the process-delay example: :func:`lyapunov_P` with R = 0.1 I (in :func:`design`)
+(6.36)  Υ = −215.04 exp(−ψ(y − r)²): :func:`upsilon_gaussian` with the scenario's ϱ = 215.04
+(6.37)  the law on a linear surface: :class:`NonlinearSurfaceASMC` with rho = 0
+(6.40)  the printed P of the ship roll: passed to :func:`design` as ``P`` (the scenario's data)
+(6.41)  Υ(y) = −50 exp(−100y²) (ship roll): :func:`upsilon_gaussian` with r = 0, ϱ = 50, ψ = 100
+(6.44)  P of the triple-integrator example: :func:`lyapunov_P` with R = 0.1 I (in :func:`design`)
 """
 
 from __future__ import annotations
@@ -19,7 +48,7 @@ import numpy as np
 from scipy.linalg import solve_continuous_lyapunov
 from scipy.signal import place_poles
 
-from controllers.base import Controller
+from mjsmc.controllers.base import Controller
 from mjsmc.errors import ConfigError
 
 
@@ -94,8 +123,8 @@ class NonlinearSurfaceASMC(Controller):
     Measurements ``x`` (N, n), ``xdot`` (N, n). Batched, element-wise.
     """
 
-    def __init__(self, dt: float, A, B, *, F, P, r: float, rho: float, psi: float, kappa: float, k1: float,
-                 nu: float, T0: float = 0.0, epsilon: float = 0.0) -> None:
+    def __init__(self, dt: float, A, B, *, F, P, r: float | None = None, rho: float, psi: float, kappa: float,
+                 k1: float, nu: float, T0: float = 0.0, epsilon: float = 0.0) -> None:
         super().__init__(dt)
         self.A, self.B = np.asarray(A, float), np.asarray(B, float).reshape(-1)
         n = self.A.shape[0]
@@ -104,14 +133,17 @@ class NonlinearSurfaceASMC(Controller):
             raise ConfigError(f"F must have {n - 1} entries, got {self.F.size}")
         self.a12 = self.A[: n - 1, n - 1:]
         self.w = (self.a12.T @ self.P).reshape(-1)            # a12ᵀ P, (n−1,)
-        self.r, self.rho, self.psi = float(r), float(rho), float(psi)
+        self.r = None if r is None else float(r)          # None: the set-point read from the reference
+        self.rho, self.psi = float(rho), float(psi)
         for key, v in (("kappa", kappa), ("k1", k1), ("nu", nu), ("T0", T0), ("epsilon", epsilon), ("rho", rho)):
             if not (np.isfinite(v) and v >= 0):
                 raise ConfigError(f"controller.{key} must be >= 0, got {v!r}")
         self.kappa, self.k1, self.nu, self.T0, self.eps = float(kappa), float(k1), float(nu), float(T0), float(epsilon)
         self.AB = self.A @ self.B                                 # constant: computed once
         self.zd = np.zeros(n)
-        self.zd[0] = self.r
+        self._r_given = self.r is not None
+        if self._r_given:
+            self.zd[0] = self.r
         self._sig: dict[str, np.ndarray] = {}
 
     def _rows(self, ups, dups, ddups):
@@ -134,6 +166,9 @@ class NonlinearSurfaceASMC(Controller):
 
     def reset(self, t: float, meas, ref) -> np.ndarray:
         nb = meas["x"].shape[0]
+        if not self._r_given:                        # the set-point r = y_d of the (constant) reference
+            self.r = float(np.asarray(ref[0], dtype=float).reshape(-1)[0])
+            self.zd[0] = self.r
         self.T = np.full(nb, self.T0)
         self.u = np.zeros(nb)
         return self.u[:, None].copy()
@@ -157,3 +192,29 @@ class NonlinearSurfaceASMC(Controller):
     def signals(self) -> dict[str, np.ndarray]:
         return {k: v[:, None] for k, v in self._sig.items()}
 
+
+
+def design(dt: float, A, B, gains: dict, r: float | None = None) -> NonlinearSurfaceASMC:
+    """The section 6.2 design procedure: a :class:`NonlinearSurfaceASMC` for a nominal plant
+    (A, B) already in regular form (z2 = the last state), from the scenario's gains.
+
+    F: given as ``F``, or placed from ``xi``, ``ts`` ((6.34), :func:`damping_poles`,
+    :func:`design_F`). P: given as ``P`` (a printed matrix), or solved from the Lyapunov
+    equation (6.9) with R = ``R``·I (:func:`lyapunov_P`). The other gains pass through."""
+    g = dict(gains)
+    A = np.asarray(A, float)
+    B = np.asarray(B, float)
+    n = A.shape[0]
+    a11, a12 = A[: n - 1, : n - 1], A[: n - 1, n - 1:]
+    if "F" in g:
+        F = np.asarray(g.pop("F"), float).reshape(1, -1)
+    else:
+        F = design_F(a11, a12, damping_poles(g.pop("xi"), g.pop("ts")))
+    if "P" in g:
+        P = np.asarray(g.pop("P"), float)
+        g.pop("R", None)
+        if P.shape != (n - 1, n - 1) or not np.all(np.isfinite(P)):
+            raise ConfigError(f"controller.P must be a finite {n - 1}x{n - 1} matrix, got {P.tolist()!r}")
+    else:
+        P = lyapunov_P(a11, a12, F, g.pop("R") * np.eye(n - 1))
+    return NonlinearSurfaceASMC(dt, A, B, F=F, P=P, r=r, **g)

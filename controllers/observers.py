@@ -31,6 +31,18 @@ L ≤ 174.
 References: A. Levant, "Robust exact differentiation via sliding mode technique",
 Automatica 34(3):379-384, 1998. A. Levant, "Higher-order sliding modes, differentiation
 and output-feedback control", Int. J. Control 76(9/10):924-941, 2003.
+
+Equations (one per line)
+------------------------
+(4.86)   ż0 = −λ1|z0 − f|^{1/2} sign(z0 − f) + z1, ż1 = −λ2 sign(z0 − f): ``LevantDifferentiator._step``
+(4.138)  the same differentiator on f = s (VTOL, λ1 = 100, λ2 = 200): ``LevantDifferentiator``
+(4.132)  plant x^{(n)} = f(·) + b u, y = x: the model the LESO assumes, not computed
+(4.133)  extended chain ẋ_n = x_{n+1} + b0u, ẋ_{n+1} = v: assumed; its matrices are (4.136)
+(4.134)  LESO ż_i = z_{i+1} − δ_i e1, ż_n = z_{n+1} − δ_n e1 + b0u, ż_{n+1} = −δ_{n+1}e1: ``LinearESO``
+(4.135)  Ẋ = AX + Bu + Ev: A, B in ``LinearESO.__init__`` (E only in the error analysis)
+(4.136)  A (chain of integrators), B = b0 e_n, C = e_1ᵀ: ``A``, ``B``, ``C`` in ``LinearESO.__init__``
+(4.137)  Ż = AZ + Bu + L(y − CZ): ``A_obs`` = A − LC, ZOH-discretised (``_M``), ``LinearESO.update``
+(4.142)  L = [19.5, 126.75, 274.625]ᵀ: ``LinearESO.bandwidth_gains(2, 6.5)``
 """
 
 from __future__ import annotations

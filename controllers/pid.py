@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from controllers.base import Controller
+from mjsmc.controllers.base import Controller
 from mjsmc.errors import ConfigError
 
 

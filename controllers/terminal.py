@@ -9,28 +9,69 @@
   ρ0, ρ1, ρ2 as stated parameters.
 
 Every ambiguity resolved here is listed in docs/thesis-notes.md.
+
+Equations (one per line; "not computed" marks the derivation and proof steps of the ranges)
+-------------------------------------------------------------------------------------------
+:class:`AdaptiveTSMLinear` (section 5.2), in ``AdaptiveTSMLinear.rates`` and ``update``:
+
+(5.1)   ẋ = f(x) + Δf + d + B u: the plant form assumed; f(x) = A x, so ḟ = A ẋ (``fdot``)
+(5.2)   e = x − x_d: ``e`` in ``rates``
+(5.3)   ‖e‖ → 0: the control objective, not computed
+(5.4)   s = cᵀe: ``s = _rows(e, self.cT)``
+(5.5)   Hurwitz polynomial of the rows of c: a design condition on ``c``, not computed
+(5.6)   ṡ = cᵀ(ẋ − ẋ_d): ``sdot``
+(5.7)   ṡ with the plant (5.1) substituted: derivation, not computed
+(5.8)   s̈ = cᵀ(ḟ + Δḟ + ḋ + B u̇ − ẍ_d): derivation, not computed (u̇ (5.12) is built from it)
+(5.9)   σ = s + β ṡ^{p/q}: ``sigma``; p, q odd with 1 < p/q < 2 by ``check_odd_ratio``
+(5.10)  σ̇ = β(p/q)ṡ^{p/q−1}(s̈ + β⁻¹(q/p)ṡ^{2−p/q}): derivation, not computed
+(5.11)  ‖cᵀ(Δḟ + ḋ)‖ ≤ Σ B̄_i‖x‖^i, used with r = 1: ``rho = B[:, 0] + B[:, 1] * xn``
+(5.12)  u̇ = −(cᵀB)⁻¹[cᵀḟ + β⁻¹(q/p)ṡ^{2−p/q} + ρ sign σ + K†σ − cᵀẍ_d]: ``udot`` (``bracket``)
+(5.13)  u = ∫u̇ dτ with the estimates B̂_i: ``self.u + self.dt * udot`` in ``update``
+(5.14)  B̂̇0 = (1/ν0)(p/q)‖β‖ ‖|ṡ|^{p/q−1}σ‖: ``Bdot[:, 0]`` (``gamma`` folds (1/ν0)(p/q)‖β‖)
+(5.15)  B̂̇1 = (1/ν1)(p/q)‖β‖ ‖|ṡ|^{p/q−1}σ‖ ‖x‖: ``Bdot[:, 1]``
+(5.16)  Lyapunov function V(t) of the proof: not computed
+(5.17)  V̇ ≤ −K†‖σ‖ (proof step): not computed
+(5.18)  reaching time t_f of s after σ = 0: not computed
+(5.19)  B̂̇0 with the dead zone ‖σ‖ < ε: ``active`` in ``rates``
+(5.20)  B̂̇1 with the dead zone ‖σ‖ < ε: ``active`` in ``rates``
+
+:class:`AdaptiveTSM` (section 5.4), in ``AdaptiveTSM.rates`` and ``update``:
+
+(5.28)  M0 q̈ + C0 q̇ + G0 = τ + τ_d + F: the controller's model ``nominal`` (M0, C0, G0)
+(5.30)  ë = M0⁻¹[τ − C0q̇ − G0] − q̈_d, nominal part: ``qddot_nom`` (used in u̇0 (5.38))
+(5.31)  d/dt ë with the lumped F̄: derivation, not computed
+(5.32)  ‖F̄‖ ≤ B̄0 + B̄1‖q‖ + B̄2‖q̇‖²: the bound ``rho`` estimated by B̂0, B̂1, B̂2
+(5.33)  s = ė + c e: ``s``
+(5.34)  ṡ = ë + c ė: ``sdot`` (s̈ is not formed: it enters through u̇0 only)
+(5.35)  σ = s + β ṡ^{p/q}: ``sigma``
+(5.36)  σ̇ = β(p/q)ṡ^{p/q−1}(s̈ + (q/p)β⁻¹ṡ^{2−p/q}): derivation, not computed
+(5.37)  τ̇ = u̇0 + u̇1: ``taudot``; τ_k = τ_{k−1} + h τ̇_k in ``update``
+(5.38)  u̇0 = M0 d/dt q̈_d + d/dt(C0q̇ + G0) − (q/p)β⁻¹M0ṡ^{2−p/q} − cM0ë − M0(M0⁻¹)˙(…): ``u0dot``
+(5.39)  u̇1 with the known bounds B̄_i: ``u1dot`` with gamma = 0 (B̂ stays at B0)
+(5.40)  B̂̇0 = (1/ν0)(p/q)‖β‖ ‖|ṡ|^{p/q−1}σ‖: ``Bdot[:, 0]`` (``gamma[0]`` = (1/ν0)(p/q))
+(5.41)  B̂̇1 = (1/ν1)(p/q)‖β‖ ‖|ṡ|^{p/q−1}σ‖ ‖q‖: ``Bdot[:, 1]``
+(5.42)  B̂̇2 = (1/ν2)(p/q)‖β‖ ‖|ṡ|^{p/q−1}σ‖ ‖q̇‖²: ``Bdot[:, 2]``
+(5.43)  the dead zone, B̂̇_i = 0 while ‖σ‖ < ε: ``active``
+(5.44)  u̇1 = −K†M0σ − M0(B̂0 + B̂1‖q‖ + B̂2‖q̇‖²) sign σ: ``u1dot``
+
+:class:`FengNTSM` (section 5.4.1), in ``FengNTSM._law``:
+
+(5.29)  ‖F‖ ≤ ρ0 + ρ1‖q‖ + ρ2‖q̇‖²: ``bound``
+(5.45)  τ = C0q̇ + G0 + M0q̈_d + u_a + u_b: ``tau``
+(5.46)  u_a = −(q/p)M0β⁻¹ė^{2−p/q} and u_b: ``ua``, ``ub`` (‖X‖² in u_b, see the class docstring)
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from controllers.base import Controller, check_odd_ratio, positive_vector, spow
-from controllers.derivatives import AccelerationSource
+from mjsmc.controllers.base import Controller, check_odd_ratio, positive_vector, spow
+from mjsmc.controllers.derivatives import AccelerationSource
 from mjsmc.errors import ConfigError
+from mjsmc.rowops import row_norm as _norm
+from mjsmc.rowops import rows_times_2d as _rows
 
 TAU0_MODES = ("equivalent", "gravity", "zero")
-
-
-def _norm(x: np.ndarray) -> np.ndarray:
-    """Euclidean norm over the channel axis: (N, n) -> (N,)."""
-    return np.sqrt(np.sum(x * x, axis=-1))
-
-
-def _rows(X: np.ndarray, M: np.ndarray) -> np.ndarray:
-    """Row-wise X @ Mᵀ as an element-wise sum ((N, k), (j, k) -> (N, j)): unlike BLAS, its
-    rounding does not depend on the batch size, so batch members equal single runs bit for bit."""
-    return np.sum(np.atleast_2d(X)[:, None, :] * M[None, :, :], axis=-1)
 
 
 def _mv(A: np.ndarray, x: np.ndarray) -> np.ndarray:

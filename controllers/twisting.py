@@ -8,13 +8,22 @@ super-twisting form the thesis prints (5.26): u_disc = −ζ∫sign(σ) − ϑ|�
 - :class:`DefoortManipulator`: the manipulator version after Fig. 5.10,
   τ = M0 q̈_d + C0 q̇ + G0 + M0 u_nom + M0 u_disc with s = ė − ∫u_nom.
 Integrals are accumulated at the control rate (rectangle rule, sample then increment).
+
+Equations (section 5.3; :class:`DefoortManipulator` uses the same u_nom and u_disc per joint)
+-------------------------------------------------------------------------------------------
+(5.22)  u = u_nom + u_disc: ``u = u_nom + self.twist(sigma)`` in ``DefoortChain.update``
+(5.23)  u_nom = −Σ k_i sign(x_i)|x_i|^{α_i}: ``DefoortChain._u_nom``
+(5.24)  α_{i−1} = α_i α_{i+1}/(2α_{i+1} − α_i), α_{n+1} = 1: :func:`defoort_exponents`
+(5.25)  n = 3: k = (1, 1.5, 1.5), α = (1/2, 3/5, 3/4) from α3 = 3/4: the ``DefoortChain`` defaults;
+        σ = x3 − ∫u_nom: ``sigma`` in ``DefoortChain.update``
+(5.26)  u_disc = −ζ∫sign(σ) − ϑ|σ|^{1/2} sign(σ): :class:`_TwistingPart`, ``DefoortManipulator.law``
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from controllers.base import Controller, spow
+from mjsmc.controllers.base import Controller, spow
 from mjsmc.errors import ConfigError
 
 

@@ -13,26 +13,36 @@ measurement already sees the controller's initial torque τ(0).
 
 from __future__ import annotations
 
+import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from mjsmc.errors import DivergenceError
+from mjsmc.errors import ConfigError, DivergenceError
 from mjsmc.nonideal import Delay, MeasurementNoise, Quantizer, Saturation
 from mjsmc.trace import Trace, TraceBuffer
 
 DIVERGENCE_BOUND = 1e8  # |state| or |u| above this is treated as divergence (MuJoCo resets at 1e10)
 
 
+INTEGRATORS = ("Euler", "RK4", "implicit", "implicitfast")
+"""MuJoCo's integrators by name (``loop.integrator``; any case)."""
+
+
 @dataclass(frozen=True)
 class LoopConfig:
-    """Timing and non-idealities of the loop.
+    """Timing and non-idealities of the loop: the one place they are parsed and checked.
 
-    control_rate [Hz] (default 200 Hz = the thesis's fixed step 0.005 s); duration [s];
-    noise_pos [rad] / noise_vel [rad/s] standard deviations and noise_seed; quantization
-    [rad per count] (0: off); delay_ticks (0 or more); saturation [N·m] (None: off);
+    control_rate [Hz] (default 200 Hz = the thesis's fixed step 0.005 s): its period
+    :attr:`control_period` [s] is the one source of the sampling period for the plant and the
+    controller; duration [s]; substeps: physics steps per control period, so the physics step is
+    :attr:`physics_dt` = control_period / substeps (MuJoCo plants; state-space plants integrate a
+    whole period adaptively and ignore it); integrator: MuJoCo's integrator name, or None for a
+    plant without one; noise_pos [rad] / noise_vel [rad/s] standard deviations and noise_seed;
+    quantization [rad per count] (0: off); delay_ticks (0 or more); saturation [N·m] (None: off);
     record_member: which batch member a recorder shows; block: rows per streamed block;
     on_divergence: ``"raise"`` (stop the run with :class:`DivergenceError`) or ``"mask"`` (retire
     the diverged member: its rows become NaN from that tick, its time goes to
@@ -50,6 +60,63 @@ class LoopConfig:
     record_member: int = 0
     block: int = 200
     on_divergence: str = "raise"
+    substeps: int = 1
+    integrator: str | None = None
+
+    @classmethod
+    def from_data(cls, loop: Mapping[str, Any]) -> LoopConfig:
+        """A scenario's ``loop`` data, parsed and every value checked; a bad value raises
+        :class:`ConfigError` naming it as ``loop.<key>``."""
+        known = {"control_rate", "duration", "noise_pos", "noise_vel", "noise_seed", "quantization",
+                 "delay_ticks", "saturation", "substeps", "integrator"}
+        unknown = sorted(set(loop) - known)
+        if unknown:
+            raise ConfigError(f"unknown loop setting loop.{unknown[0]}; known: {', '.join(sorted(known))}")
+
+        def number(key: str, integer: bool = False, default=None):
+            v = loop.get(key, default)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
+                    or (integer and not float(v).is_integer()):
+                kind = "an integer" if integer else "a finite number"
+                raise ConfigError(f"loop.{key} must be {kind}, got {v!r}")
+            return int(v) if integer else float(v)
+
+        rate = loop.get("control_rate")
+        if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not (rate > 0 and math.isfinite(rate)):
+            raise ConfigError(f"loop.control_rate must be a positive number of Hz, got {rate!r}")
+        sat = loop.get("saturation")
+        if sat is not None:
+            vals = np.asarray(sat, dtype=object).reshape(-1)
+            if vals.size == 0 or not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+                                         for x in vals):
+                raise ConfigError(f"loop.saturation must be None or finite numbers, got {sat!r}")
+            sat = tuple(float(x) for x in sat) if isinstance(sat, (list, tuple)) else float(sat)
+        integrator = loop.get("integrator")
+        if integrator is not None and (not isinstance(integrator, str)
+                                       or integrator.lower() not in {i.lower() for i in INTEGRATORS}):
+            raise ConfigError(f"loop.integrator must be one of {', '.join(INTEGRATORS)}, got {integrator!r}")
+        cfg = cls(control_rate=float(rate), duration=number("duration"), noise_pos=number("noise_pos", default=0.0),
+                  noise_vel=number("noise_vel", default=0.0), noise_seed=number("noise_seed", True, 0),
+                  quantization=number("quantization", default=0.0), delay_ticks=number("delay_ticks", True, 0),
+                  saturation=sat, substeps=number("substeps", True, 1), integrator=integrator)
+        cfg.check()
+        return cfg
+
+    def check(self) -> None:
+        """Raise :class:`ConfigError` naming the first setting that cannot run."""
+        try:
+            self.period_ns, self.n_ticks
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from None
+        for key in ("noise_pos", "noise_vel", "quantization"):
+            if getattr(self, key) < 0:
+                raise ConfigError(f"loop.{key} must be >= 0, got {getattr(self, key)}")
+        if self.delay_ticks < 0:
+            raise ConfigError(f"loop.delay_ticks must be >= 0, got {self.delay_ticks}")
+        if self.saturation is not None and np.any(np.asarray(self.saturation) <= 0):
+            raise ConfigError(f"loop.saturation must be positive, got {self.saturation}")
+        if self.substeps < 1:
+            raise ConfigError(f"loop.substeps must be >= 1, got {self.substeps}")
 
     @property
     def period_ns(self) -> int:
@@ -58,6 +125,16 @@ class LoopConfig:
         if not (ok and ns >= 1 and abs(ns - round(ns)) < 1e-6):
             raise ValueError(f"control rate {self.control_rate} Hz does not give an integer-nanosecond period")
         return int(round(ns))
+
+    @property
+    def control_period(self) -> float:
+        """h [s]: the sampling period of the controller and the zero-order hold of the plant."""
+        return self.period_ns / 1e9
+
+    @property
+    def physics_dt(self) -> float:
+        """The physics step [s] of a MuJoCo plant: control_period / substeps."""
+        return self.control_period / self.substeps
 
     @property
     def n_ticks(self) -> int:
@@ -71,7 +148,15 @@ def _pos_vel_keys(plant) -> tuple[str, str]:
     return (plant.output_key, "qdot") if plant.output_key == "q" else (plant.output_key, "xdot")
 
 
-def run_loop(plant, controller, reference: Callable[[float], np.ndarray], cfg: LoopConfig,
+def run_loop(setup, recorder=None) -> Trace:
+    """Run a built case (a :class:`mjsmc.scenarios.Setup`: plant, controller, loop config and
+    signals) and return its trace; see :func:`simulate`."""
+    sig = setup.signals
+    return simulate(setup.plant, setup.controller, sig.reference, setup.loop, sig.disturbance, recorder,
+                    sig.input_disturbance)
+
+
+def simulate(plant, controller, reference: Callable[[float], np.ndarray], cfg: LoopConfig,
              disturbance: Callable[[np.ndarray], np.ndarray] | None = None, recorder=None,
              input_disturbance: Callable[[float], np.ndarray] | None = None) -> Trace:
     """Run the closed loop for ``cfg.duration`` and return the trace (T = n_ticks + 1 rows).

@@ -90,11 +90,17 @@ grid) before computing the indices.
 Bad input (non-finite values, mismatched lengths, a zero step, a grid that does
 not fit the trace) raises :class:`mjsmc.errors.ConfigError`, a ``ValueError``;
 ``nan`` is only ever returned where documented as "undefined".
+
+Equations (one per line; the other indices are defined in the text, not numbered)
+---------------------------------------------------------------------------------
+(5.48)  TV = Σ |u_{i+1} − u_i|: :func:`tv`
+(6.42)  TV = Σ |u_{i+1} − u_i| (repeated in section 6.2.4): :func:`tv`
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -460,3 +466,116 @@ def tracking_summary(
     if t_after is not None:
         out["max_abs_error_after"] = np.asarray(max_abs_error_after(tg, eg, t_after))
     return out
+
+
+# --------------------------------------------------------------------------- a scenario's metrics
+
+
+@dataclass(frozen=True)
+class MetricSpec:
+    """How a scenario's runs are scored: the grid (start, stop, step) [s] of the thesis's sums,
+    the transient [s] after which max |e| counts, the sweeps' success bound on it, the relative
+    settling band (fraction of the step) and an optional absolute band."""
+
+    start: float
+    stop: float
+    step: float
+    transient: float
+    success_bound: float
+    band: float = 0.02
+    band_abs: float | None = None
+
+    @classmethod
+    def from_data(cls, d: dict) -> MetricSpec:
+        """A scenario's ``metrics`` data, checked (a bad value names ``metrics.<key>``)."""
+        known = {f for f in cls.__dataclass_fields__}
+        for key in d:
+            if key not in known:
+                raise ConfigError(f"unknown key 'metrics.{key}'; known here: {', '.join(sorted(known))}")
+        vals = {}
+        for key in known:
+            if key not in d:
+                continue
+            v = d[key]
+            if v is None and key == "band_abs":
+                vals[key] = None
+                continue
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v < 0:
+                raise ConfigError(f"metrics.{key} must be a finite number >= 0, got {v!r}")
+            vals[key] = float(v)
+        missing = [k for k in ("start", "stop", "step", "transient", "success_bound") if k not in vals]
+        if missing:
+            raise ConfigError(f"metrics.{missing[0]} is missing")
+        if not vals["step"] > 0:
+            raise ConfigError(f"metrics.step must be > 0, got {vals['step']!r}")
+        return cls(**vals)
+
+
+def run_metrics(trace, spec: MetricSpec) -> dict[str, np.ndarray]:
+    """A trace's metrics on the scenario's grid, per member and channel (arrays (N, k)):
+    :func:`tracking_summary` plus max |e| after the transient (a run shorter than the transient
+    reports its last sample)."""
+    stop = min(spec.stop, float(trace.t[-1]))
+    out = tracking_summary(trace.t, trace["e"], trace["u"], grid=(spec.start, stop, spec.step))
+    out["max_error_after_transient"] = max_abs_error_after(trace.t, trace["e"], min(spec.transient, float(trace.t[-1])))
+    return out
+
+
+def step_indices(t, y, y0, y_ref, band: float = 0.02) -> dict[str, float]:
+    """Rise (10-90 %), settling (into ``band`` of the step), peak time and overshoot [%] of one
+    channel's step from ``y0`` to ``y_ref``."""
+    return {"rise_time": rise_time(t, y, y0, y_ref),
+            "settling_time": settling_time(t, y, y_ref, band, y0),
+            "peak_time": peak_time(t, y, y0, y_ref, require_overshoot=False),
+            "overshoot_pct": overshoot_pct(t, y, y0, y_ref)}
+
+
+def transient_indices(trace, band: float = 0.02) -> dict[str, np.ndarray]:
+    """:func:`step_indices` per channel of member 0, from the initial output to the reference's
+    final value, as (1, k) arrays; NaN on a channel without a step (y(0) = r)."""
+    t, y = trace.t, trace["q"][:, 0]
+    y0, y_ref = y[0], trace["q_d"][-1, 0]
+    keys = ("rise_time", "settling_time", "peak_time", "overshoot_pct")
+    out: dict[str, list] = {k: [] for k in keys}
+    for j in range(y.shape[1]):
+        vals = dict.fromkeys(keys, np.nan) if y0[j] == y_ref[j] else step_indices(t, y[:, j], y0[j], y_ref[j], band)
+        for k in keys:
+            out[k].append(vals[k])
+    return {k: np.asarray(v)[None, :] for k, v in out.items()}
+
+
+def settle_into(t, e, band: float) -> float:
+    """First instant after which |e| stays within ``band`` (NaN: outside at the end, or no band)."""
+    out = np.flatnonzero(np.abs(e) > band)
+    if band == 0 or (out.size and out[-1] == len(t) - 1):
+        return np.nan
+    return float(t[out[-1] + 1]) if out.size else float(t[0])
+
+
+def regulation_indices(trace, band_abs: float | None = None) -> dict[str, np.ndarray]:
+    """Regulation indices of member 0 per channel: settling of |e| into 2 % of |e(0)| and, with
+    ``band_abs``, into that absolute band; peak |u| per input."""
+    t, e, u = trace.t, trace["e"][:, 0], trace["u"][:, 0]
+    out = {"settling_time": np.array([[settle_into(t, e[:, j], 0.02 * abs(e[0, j])) for j in range(e.shape[1])]]),
+           "peak_u": np.max(np.abs(u), axis=0)[None, :]}
+    if band_abs is not None:
+        out["settling_band"] = np.array([[settle_into(t, e[:, j], float(band_abs)) for j in range(e.shape[1])]])
+    return out
+
+
+def set_point_indices(t, y, q_d, band: float = 0.02) -> dict[str, list]:
+    """Settling time (into ``band`` of the step) and overshoot [%] per channel of one member's
+    output y (T, k) toward the final reference q_d[-1]; None where a channel has no step or the
+    index is undefined (the metrics a sweep stores for a set-point scenario)."""
+    settle, over = [], []
+    for j in range(y.shape[1]):
+        y0, yr = float(y[0, j]), float(q_d[-1, j])
+        if y0 == yr:
+            settle.append(None)
+            over.append(None)
+            continue
+        st = settling_time(t, y[:, j], yr, band, y0)
+        settle.append(None if not np.isfinite(st) else float(st))
+        ov = overshoot_pct(t, y[:, j], y0, yr)
+        over.append(None if not np.isfinite(ov) else float(ov))
+    return {"settling_time": settle, "overshoot_pct": over}

@@ -42,7 +42,7 @@ class MujocoPlant:
     ----------
     models : one compiled MjModel per batch member (same structure, timestep and integrator).
     q0, qdot0 : (N, nq) and (N, nv) initial joint positions [rad] and velocities [rad/s].
-    substeps : physics steps per control period; the physics step is ``model.opt.timestep``.
+    substeps : physics steps per control period; the physics step ``physics_dt`` is ``model.opt.timestep``.
     act0 : (N, na) initial actuator states (default zero); only for models with actuator dynamics.
     generalized_force : optional :data:`GeneralizedForce`, evaluated at the start of every physics
         step (and by ``measure``) and added to the disturbance. None (the default) leaves the
@@ -62,7 +62,7 @@ class MujocoPlant:
         self.model = self.models[0]
         self.n_batch = len(self.models)
         self.substeps = int(substeps)
-        self.dt = float(self.model.opt.timestep)
+        self.physics_dt = float(self.model.opt.timestep)
         self._batch = mujoco.batch.Batch(self.model, nsim=self.n_batch, nthread=BATCH_THREADS)
         if self.n_batch > 1 or models[0] is not self.model:
             self._batch.set_models(self.models)
@@ -104,6 +104,11 @@ class MujocoPlant:
     def nu(self) -> int:
         return int(self.model.nu)
 
+    @property
+    def control_period(self) -> float:
+        """One ``advance``: ``substeps`` physics steps of ``physics_dt`` [s]."""
+        return self.physics_dt * self.substeps
+
     def measure(self, t: float, disturbance: Disturbance | None = None) -> dict[str, np.ndarray]:
         """State at instant ``t``: q, q̇ and the true q̈ under the applied control and the
         disturbance acting at ``t`` (the acceleration a perfect differentiator would report)."""
@@ -133,17 +138,17 @@ class MujocoPlant:
         at each substep's midpoint and held over that substep (plus the plant's own
         ``generalized_force``, if any, evaluated at each substep's start)."""
         if self._force is not None:
-            forces = None if disturbance is None else disturbance(t0 + (np.arange(self.substeps) + 0.5) * self.dt)
+            forces = None if disturbance is None else disturbance(t0 + (np.arange(self.substeps) + 0.5) * self.physics_dt)
             act = self._act_or_empty()
             for j in range(self.substeps):
-                f = self._force(self._qpos, self._qvel, act, self._ctrl, self.dt)
+                f = self._force(self._qpos, self._qvel, act, self._ctrl, self.physics_dt)
                 self._qfrc[:] = f if forces is None else f + forces[j]
                 self._batch.step(nstep=1)
         elif disturbance is None:
             self._qfrc[:] = 0.0
             self._batch.step(nstep=self.substeps)
         else:
-            mids = t0 + (np.arange(self.substeps) + 0.5) * self.dt
+            mids = t0 + (np.arange(self.substeps) + 0.5) * self.physics_dt
             forces = disturbance(mids)
             for j in range(self.substeps):
                 self._qfrc[:] = forces[j]
@@ -153,8 +158,8 @@ class MujocoPlant:
     def unstable_members(self) -> np.ndarray:
         """Members MuJoCo reset after an instability (its clock restarted), as indices;
         retired members are not reported again."""
-        expected = self._steps * self.dt
-        return np.flatnonzero((np.abs(self._time - expected) > 0.5 * self.dt) & ~self._retired)
+        expected = self._steps * self.physics_dt
+        return np.flatnonzero((np.abs(self._time - expected) > 0.5 * self.physics_dt) & ~self._retired)
 
     def retire(self, members: np.ndarray) -> None:
         """Take diverged members out of the run: back to their initial state with zero command,
@@ -195,7 +200,7 @@ class DisplaySpinPlant(MujocoPlant):
     def advance(self, t0: float, disturbance: Disturbance | None) -> None:
         w0 = self.rotor_speeds()
         super().advance(t0, disturbance)
-        self.spin_angle = self.spin_angle + 0.5 * (w0 + self.rotor_speeds()) * self.dt * self.substeps
+        self.spin_angle = self.spin_angle + 0.5 * (w0 + self.rotor_speeds()) * self.physics_dt * self.substeps
 
     def body_poses(self, member: int = 0) -> tuple[np.ndarray, np.ndarray]:
         xpos, xquat = super().body_poses(member)

@@ -185,45 +185,6 @@ TABLES: dict[str, TableSpec] = {
 }
 
 
-def _transients(res: RunResult) -> dict[str, np.ndarray]:
-    """Step-response indices per channel, from the initial angle to the step's final value."""
-    t, y = res.trace.t, res.trace["q"][:, 0]
-    y0 = y[0]
-    y_ref = res.trace["q_d"][-1, 0]
-    band = res.data["metrics"].get("band", 0.02)
-    out = {"rise_time": [], "settling_time": [], "peak_time": [], "overshoot_pct": []}
-    for j in range(y.shape[1]):
-        if y0[j] == y_ref[j]:              # no step on this channel (a state that is not the output)
-            for k in out:
-                out[k].append(np.nan)
-            continue
-        out["rise_time"].append(mx.rise_time(t, y[:, j], y0[j], y_ref[j]))
-        out["settling_time"].append(mx.settling_time(t, y[:, j], y_ref[j], band, y0[j]))
-        out["peak_time"].append(mx.peak_time(t, y[:, j], y0[j], y_ref[j], require_overshoot=False))
-        out["overshoot_pct"].append(mx.overshoot_pct(t, y[:, j], y0[j], y_ref[j]))
-    return {k: np.asarray(v)[None, :] for k, v in out.items()}
-
-
-def _settle(t: np.ndarray, e: np.ndarray, band: float) -> float:
-    """First instant after which |e| stays within ``band`` (NaN: outside at the end, or no band)."""
-    out = np.flatnonzero(np.abs(e) > band)
-    if band == 0 or (out.size and out[-1] == len(t) - 1):
-        return np.nan
-    return float(t[out[-1] + 1]) if out.size else float(t[0])
-
-
-def _figure_quantities(res: RunResult) -> dict[str, np.ndarray]:
-    """Regulation indices per channel: settling of |e| into 2 % of |e(0)| and, where the scenario
-    states an absolute band ``metrics.band_abs``, into that band; peak |u| per input."""
-    t, e, u = res.trace.t, res.trace["e"][:, 0], res.trace["u"][:, 0]
-    out = {"settling_time": np.array([[_settle(t, e[:, j], 0.02 * abs(e[0, j])) for j in range(e.shape[1])]]),
-           "peak_u": np.max(np.abs(u), axis=0)[None, :]}
-    band = res.data["metrics"].get("band_abs")
-    if band is not None:
-        out["settling_band"] = np.array([[_settle(t, e[:, j], float(band)) for j in range(e.shape[1])]])
-    return out
-
-
 def table_keys() -> list[str]:
     """The reproducible tables' keys in chapter order (3.4, 4.2, …, 4.4-aircraft, …, 6.5)."""
     def order(key: str) -> tuple:
@@ -263,9 +224,9 @@ def reproduce(key: str, rrd_dir: str | Path | None = None, overrides: dict | Non
             continue
         values = dict(res.metrics)
         if "rise_time" in spec.metrics or "overshoot_pct" in spec.metrics:
-            values.update(_transients(res))
+            values.update(mx.transient_indices(res.trace, res.data["metrics"].get("band", 0.02)))
         elif "peak_u" in spec.metrics:
-            values.update(_figure_quantities(res))
+            values.update(mx.regulation_indices(res.trace, res.data["metrics"].get("band_abs")))
         if "energy_all" in spec.metrics:     # the 2-norm of every input's sequence together
             values["energy_all"] = np.sqrt(np.sum(np.atleast_2d(values["energy"]) ** 2, axis=-1, keepdims=True))
         channels = spec.channels_of(scenario)

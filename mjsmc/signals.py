@@ -4,6 +4,10 @@ A reference returns its value and derivatives stacked as an array of shape ``(or
 row ``i`` is the ``i``-th time derivative. Controllers need up to the third derivative
 (the ATSM's u̇0 (5.38) contains d/dt q̈_d), so references are analytic, never differentiated
 numerically. A disturbance returns a generalised force of shape ``(n,)`` at time ``t``.
+
+Equations (one per line)
+------------------------
+(4.89)  d(t) = 0.2 for 20 s ≤ t ≤ 25 s, else 0: :class:`PulseInput` (value, start, stop)
 """
 
 from __future__ import annotations

@@ -26,20 +26,20 @@ class StateSpacePlant:
     x0 : (N, n) initial state.
     nu : number of inputs.
     params : passed to ``f`` unchanged (the *actual* plant's parameters).
-    dt : control period [s]; one ``advance`` integrates over it.
+    control_period : h [s]; one ``advance`` integrates over it with the input held.
     disturbance_matrix : E (n, nd), how an external disturbance d(t) enters; None for none.
     """
 
     output_key = "x"
 
-    def __init__(self, f: StateFunction, x0: np.ndarray, nu: int, params: Any, dt: float,
+    def __init__(self, f: StateFunction, x0: np.ndarray, nu: int, params: Any, control_period: float,
                  disturbance_matrix: np.ndarray | None = None, rtol: float = 1e-10, atol: float = 1e-12) -> None:
         self.f = f
         self.x = np.array(x0, dtype=float, ndmin=2)
         self.n_batch, self.n = self.x.shape
         self._nu = int(nu)
         self.params = params
-        self.dt = float(dt)
+        self.control_period = float(control_period)
         self.E = None if disturbance_matrix is None else np.asarray(disturbance_matrix, dtype=float)
         self.rtol, self.atol = rtol, atol
         self.u = np.zeros((self.n_batch, self._nu))
@@ -81,7 +81,7 @@ class StateSpacePlant:
                     xdot = xdot + disturbance(np.asarray([t]))[0] @ self.E.T
                 return xdot[0]
 
-            sol = solve_ivp(rhs, (t0, t0 + self.dt), self.x[i], method="DOP853", rtol=self.rtol, atol=self.atol)
+            sol = solve_ivp(rhs, (t0, t0 + self.control_period), self.x[i], method="DOP853", rtol=self.rtol, atol=self.atol)
             if not sol.success:
                 raise FloatingPointError(f"ODE integration failed at t={t0:.6g} s (member {i}): {sol.message}")
             self.x[i] = sol.y[:, -1]

@@ -11,7 +11,7 @@ the thesis-style continuous closed loop with the same controller laws (their pur
 scipy has no fixed-step RK4 (its RK45 is adaptive), and ODE4's fixed stages are the point of
 the emulation, so the 4-stage step is written out here.
 
-Usage: python scripts/thesis_ode4.py [--json]
+Usage: cd /work/main && python scripts/thesis_ode4.py [--json]
 """
 
 from __future__ import annotations
@@ -22,12 +22,10 @@ import json
 import numpy as np
 
 import mjsmc
-from controllers.terminal import AdaptiveTSM, FengNTSM
-from controllers.twisting import DefoortManipulator
+from benchlib import case, plant_params
 from mjsmc import metrics as mx
 from mjsmc.plants.two_link import TwoLinkDynamics, TwoLinkParams
 from mjsmc.reproduce import TABLES
-from mjsmc.scenarios import TWO_LINK, exp_sum_reference, sinusoid_disturbance
 
 H = 0.005
 T_END = 10.0
@@ -46,22 +44,15 @@ class PrintedCoriolis(TwoLinkDynamics):
         return c
 
 
-def _setup():
-    d = TWO_LINK
-    ref, dist = exp_sum_reference(d["reference"]), sinusoid_disturbance(d["disturbance"])
-    nominal = TwoLinkDynamics(TwoLinkParams(**d["nominal"]))
-    return d, ref, dist, nominal
-
-
 def simulate(controller: str, printed: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """ODE4 closed loop; returns t, e (T, 2), τ (T, 2) at the major steps."""
-    d, ref, dist, nominal = _setup()
-    actual_params = TwoLinkParams(**d["plant"])
+    setup = case(controller=controller)   # the scenario's controller (period H), reference and τ_d
+    assert setup.loop.control_period == H
+    d, ref, dist, ctrl = setup.data[0], setup.signals.reference, setup.signals.disturbance, setup.controller
+    actual_params = plant_params(d)
     plant = TwoLinkDynamics(actual_params)
     if printed:
         plant = PrintedCoriolis(actual_params)
-    gains = dict(d["controllers"][controller])
-    ctrl = {"atsm": AdaptiveTSM, "feng": FengNTSM, "defoort": DefoortManipulator}[controller](nominal, H, **gains)
     q0 = np.array([d["initial"]["q"]]); qd0 = np.array([d["initial"]["qdot"]])
     meas0 = {"q": q0, "qdot": qd0}
     tau0 = ctrl.reset(0.0, meas0, ref(0.0))

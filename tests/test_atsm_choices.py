@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from controllers.terminal import AdaptiveTSM
+from mjsmc.controllers.terminal import AdaptiveTSM
 from mjsmc.errors import ConfigError
 from mjsmc.plants.two_link import NOMINAL, TwoLinkDynamics
 from mjsmc.plant import MujocoPlant
@@ -81,9 +81,9 @@ def test_plant_reports_a_member_mujoco_reset_as_unstable():
 
 
 def test_a_mujoco_reset_stops_the_loop_naming_the_member_and_its_last_state():
-    from controllers.base import Controller
+    from mjsmc.controllers.base import Controller
     from mjsmc.errors import DivergenceError
-    from mjsmc.loop import LoopConfig, run_loop
+    from mjsmc.loop import LoopConfig, simulate
     from mjsmc.signals import ConstantReference
 
     class Poison(Controller):
@@ -102,7 +102,7 @@ def test_a_mujoco_reset_stops_the_loop_naming_the_member_and_its_last_state():
     m = build_model(ACTUAL, 0.0005)
     plant = MujocoPlant([m, m], np.zeros((2, 2)), np.zeros((2, 2)), 10)
     with pytest.raises(DivergenceError) as info:
-        run_loop(plant, Poison(0.005), ConstantReference((0.0, 0.0)), LoopConfig(duration=0.05))
+        simulate(plant, Poison(0.005), ConstantReference((0.0, 0.0)), LoopConfig(duration=0.05))
     err = info.value
     assert err.member == 1 and err.t == pytest.approx(0.015) and "unstable" in str(err)
     assert len(err.trace) == 3 and np.all(np.isfinite(err.state["q"]))

@@ -16,7 +16,6 @@ from mjsmc.plants import integrator_chains as ic
 from mjsmc.plants import process_delay as pd
 from mjsmc.plants import sampled_examples as se
 from mjsmc.plants import ship_roll as sr
-from mjsmc.plants import triple_integrator as ti
 from mjsmc.statespace import StateSpacePlant
 
 RNG = np.random.default_rng(20240607)
@@ -61,8 +60,8 @@ PLANTS = {
     "ship_roll": (sr.dynamics, sr.ShipRollParams(), sr.ShipRollParams, 1, printed_638, sr.X0),
     "siso_6_77": (se.siso_dynamics, se.SISOParams(), se.SISOParams, 1, printed_677, se.SISO_X0),
     "mimo_6_90": (se.mimo_dynamics, se.MIMOParams(), se.MIMOParams, 2, printed_690, se.MIMO_X0),
-    "chain_3_26": (ic.dynamics_326, ic.PARAMS_326, ic.ChainParams, 1, printed_326_643, ic.X0),
-    "chain_6_43": (ic.dynamics_643, ic.PARAMS_643, ic.ChainParams, 1, printed_326_643, ic.X0),
+    "chain_3_26": (ic.dynamics, ic.PARAMS_326, ic.ChainParams, 1, printed_326_643, ic.X0),
+    "chain_6_43": (ic.dynamics, ic.PARAMS_643, ic.ChainParams, 1, printed_326_643, ic.X0),
 }
 BATCH_PARAMS = {  # three members with different parameters
     "process_delay": {"amplitude": np.array([0.5, 1.0, 0.0]), "omega": np.array([10.0, 3.0, 7.0])},
@@ -238,8 +237,8 @@ def test_printed_681_cos_coefficient_is_half_tau_derivative_rounded_to_0p009():
 def test_chains_326_643_differ_from_521_only_in_perturbation_amplitude():
     x = RNG.normal(size=(5, 3))
     u = RNG.normal(size=(5, 1))
-    d521 = ti.dynamics(0.0, x, u, ti.TripleIntegratorParams())
-    for d in (ic.dynamics_326(0.0, x, u), ic.dynamics_643(0.0, x, u)):
+    d521 = ic.dynamics(0.0, x, u, ic.PARAMS_521)
+    for d in (ic.dynamics(0.0, x, u, ic.PARAMS_326), ic.dynamics(0.0, x, u, ic.PARAMS_643)):
         np.testing.assert_allclose(d[:, :2], d521[:, :2], rtol=0, atol=0)
         np.testing.assert_allclose(d521[:, 2] - d[:, 2], 6.0 * np.sin(10 * x[:, 0]), atol=1e-12)
 

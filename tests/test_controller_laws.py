@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import mjsmc
-from controllers.base import check_odd_ratio, spow
-from controllers.terminal import FengNTSM
-from controllers.twisting import defoort_exponents
+from mjsmc.controllers.base import check_odd_ratio, spow
+from mjsmc.controllers.terminal import FengNTSM
+from mjsmc.controllers.twisting import defoort_exponents
 from mjsmc.errors import ConfigError
 from mjsmc.plants.two_link import NOMINAL, TwoLinkDynamics
 
@@ -61,19 +61,9 @@ def test_feng_switching_term_satisfies_the_lyapunov_condition():
     assert np.all(np.isfinite(tau))
 
 
-def test_feng_switching_term_as_printed_vanishes_near_the_surface():
-    """The extraction's u_b (‖X‖ not squared) has X·u_b = -(p/q)‖X‖‖s‖‖βDM0⁻¹‖ρ, which falls
-    below ‖X‖ρ whenever ‖s‖‖βDM0⁻¹‖ < q/p (near s = 0, and for small β everywhere)."""
-    rng = np.random.default_rng(1)
-    nom, q, qdot, e, edot = _feng_quantities(rng)
-    r, rho = 5 / 3, 5.0
-    s = e + 0.1 * spow(edot, r)
-    BDM = (0.1 * np.abs(edot) ** (r - 1))[:, :, None] * nom.Minv(q)
-    X = np.einsum("ni,nij->nj", s, BDM)
-    nX = np.linalg.norm(X, axis=1)
-    ub_printed = -r * X / nX[:, None] * (np.linalg.norm(s, axis=1) * np.linalg.norm(BDM, ord=2, axis=(1, 2)) * rho)[:, None]
-    dominated = np.sum(X * ub_printed, axis=1) <= -nX * rho
-    assert np.mean(~dominated) > 0.5       # it fails the condition over most of the state space
+# (The extraction's u_b, with ‖X‖ not squared, has X·u_b = -(p/q)‖X‖‖s‖‖βDM0⁻¹‖ρ, which falls
+# below ‖X‖ρ whenever ‖s‖‖βDM0⁻¹‖ < q/p: docs/thesis-notes.md, eq. 5.46. That is a property of
+# the printed formula, which no code here implements, so it is not a test.)
 
 
 def test_triple_integrator_both_controllers_stabilise_and_atsm_is_smoother():

@@ -26,8 +26,7 @@ import numpy as np
 import pytest
 
 import mjsmc
-from controllers import nonlinear_surface as ns
-from mjsmc.api import scenario_data
+from mjsmc.controllers import nonlinear_surface as ns
 from mjsmc.scenarios import get_scenario
 
 PD_SURFACES = ("nonlinear", "linear-1", "linear-2", "linear-3")
@@ -35,9 +34,11 @@ PD_SURFACES = ("nonlinear", "linear-1", "linear-2", "linear-3")
 
 def _ctrl_object(scenario: str, controller: str):
     """The controller the scenario builds (its F, P, a12ᵀP, gains), without running it."""
-    scn = get_scenario(scenario)
-    d = scenario_data(scn, controller, {})
-    return scn.builder([d], controller, dict(d["controllers"][controller])).controller
+    setup = get_scenario(scenario).setup(None, controller)
+    # reset with the first measurement and reference, as the loop does: the set-point r of Υ
+    # comes from the reference
+    setup.controller.reset(0.0, setup.plant.measure(0.0), setup.signals.reference(0.0))
+    return setup.controller
 
 
 def _last_outside_dead_zone(sigma: np.ndarray, eps: float) -> int | None:
@@ -54,7 +55,7 @@ class Ch3Run:
 
     def __init__(self, res):
         tr = res.trace
-        g = res.data["controllers"]["adaptive-ism"]
+        g = res.data["controller"]
         self.data = res.data
         self.h = float(tr.t[1] - tr.t[0])
         self.t = tr.t
@@ -209,7 +210,7 @@ class NSRun:
         self.ups_trace = tr["ctrl/upsilon"][:, 0, 0]
         self.du = np.diff(self.u, prepend=0.0)          # the controller starts from u = 0
         # R = r·I: λmin(R) = r; NaN where the controller takes a printed P instead (ship roll)
-        self.R = float(res.data["controllers"][res.controller].get("R", np.nan))
+        self.R = float(res.data["controller"].get("R", np.nan))
         h, A, B, kap = self.h, ctrl.A, ctrl.B, ctrl.kappa
         zdot_plus = self.z @ A.T + np.outer(self.u + f(self.t, self.z), B)     # ż(t_k⁺)
         zdot_minus = np.vstack([zdot_plus[:1], self.z[1:] @ A.T + np.outer(self.u[:-1] + f(self.t[1:], self.z[1:]), B)])

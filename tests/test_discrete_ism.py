@@ -10,12 +10,13 @@ import pytest
 from scipy.integrate import quad
 from scipy.linalg import expm
 
-from controllers import discrete_ism as di
-from mjsmc.api import run, scenario_data
+from mjsmc.controllers import discrete_ism as di
+from mjsmc.api import run
 from mjsmc.errors import ConfigError
 from mjsmc.plants import sampled_examples as se
-from mjsmc.reproduce import _transients
-from mjsmc.scenarios import MIMO_G_PRINTED, MIMO_K_PRINTED, get_scenario
+from mjsmc.metrics import transient_indices
+from mjsmc.scenarios import get_scenario
+from mjsmc.scenarios.sampled import MIMO_G_PRINTED, MIMO_K_PRINTED
 
 SISO_K_PRINTED = -np.array([[9.9668, 11.5170, 48.8051]])                                  # (6.82)
 SISO_P_PRINTED = np.array([[426.0891, 116.4046, 93.5674], [116.4046, 129.6438, 90.8654],
@@ -34,9 +35,11 @@ def _rel(a, b) -> float:
 
 
 def _controller(scenario: str, controller: str):
-    scn = get_scenario(scenario)
-    data = scenario_data(scn, controller, None)
-    return scn.builder([data], controller, dict(data["controllers"][controller])).controller
+    setup = get_scenario(scenario).setup(None, controller)
+    # reset with the first measurement and reference, as the loop does: the set-point r of Υ
+    # comes from the reference
+    setup.controller.reset(0.0, setup.plant.measure(0.0), setup.signals.reference(0.0))
+    return setup.controller
 
 
 # --- design matrices -------------------------------------------------------------------------
@@ -208,17 +211,17 @@ def test_state_ends_in_its_derived_ultimate_bound(loops, key, controller):
 # --- the thesis's claims ---------------------------------------------------------------------
 
 def test_cnf_ism_overshoots_less_and_settles_sooner_than_every_plain_discrete_ism(loops):
-    cnf = _transients(loops["siso", "cnf-ism"])
+    cnf = transient_indices(loops["siso", "cnf-ism"].trace, 0.02)
     for c in ("ism-1", "ism-2", "ism-3"):
-        ism = _transients(loops["siso", c])
+        ism = transient_indices(loops["siso", c].trace, 0.02)
         assert cnf["overshoot_pct"][0, 0] < ism["overshoot_pct"][0, 0]
         assert cnf["settling_time"][0, 0] < ism["settling_time"][0, 0]
-    m_cnf, m_ism = _transients(loops["mimo", "cnf-ism"]), _transients(loops["mimo", "abidi-ism"])
+    m_cnf, m_ism = transient_indices(loops["mimo", "cnf-ism"].trace, 0.02), transient_indices(loops["mimo", "abidi-ism"].trace, 0.02)
     assert m_cnf["overshoot_pct"][0, 0] < m_ism["overshoot_pct"][0, 0]
 
 
 def test_higher_damping_orders_the_plain_ism_overshoot_as_table_6_4(loops):
-    over = [_transients(loops["siso", c])["overshoot_pct"][0, 0] for c in ("ism-1", "ism-2", "ism-3")]
+    over = [transient_indices(loops["siso", c].trace, 0.02)["overshoot_pct"][0, 0] for c in ("ism-1", "ism-2", "ism-3")]
     assert over[0] > over[1] > over[2] > 0
 
 

@@ -3,12 +3,14 @@ the ISM surface bound, chattering of (3.13) against the adaptive law (3.22), and
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 
 import mjsmc
-from controllers.integral import ChainModel, IntegralSMC
-from controllers.twisting import defoort_exponents
+from mjsmc.controllers.integral import ChainModel, IntegralSMC
+from mjsmc.controllers.twisting import defoort_exponents
 from mjsmc.errors import ConfigError
 from mjsmc.metrics import tv
 
@@ -21,8 +23,9 @@ def test_exponents_satisfy_theorem_3_1_and_the_printed_pendulum_pair_does_not():
     ext = np.append(a, 1.0)
     for i in range(1, 3):     # α_{i-1} = α_i α_{i+1} / (2 α_{i+1} − α_i)
         assert ext[i - 1] == pytest.approx(ext[i] * ext[i + 1] / (2 * ext[i + 1] - ext[i]), rel=1e-12)
-    # section 3.4.2 prints α1 = 3/4, α2 = 3/5 for n = 2; the recursion gives α1 = 3/5 from α2 = 3/4
-    assert 0.6 * 1.0 / (2 * 1.0 - 0.6) != pytest.approx(0.75)
+    # section 3.4.2 prints α1 = 3/4, α2 = 3/5 for n = 2; the recursion gives α1 = 3/5 from α2 = 3/4,
+    # and from the printed α2 = 3/5 it gives α1 = (3/5)/(2 − 3/5) = 3/7, not the printed 3/4
+    assert defoort_exponents(0.6, 2)[0] == pytest.approx(3 / 7, rel=1e-12)
     np.testing.assert_allclose(defoort_exponents(0.75, 2), [0.6, 0.75], rtol=1e-12)
 
 
@@ -50,9 +53,16 @@ def test_adaptive_integral_control_is_smooth_where_3_13_chatters(runs):
     tv_a = tv(runs["adaptive-ism"].trace["u"][:, 0, 0])
     tv_d = tv(runs["defoort-ism"].trace["u"][:, 0, 0])
     assert tv_a < 0.1 * tv_d
-    # u is the integral of u̇: per-tick steps are h |u̇|, small; (3.13) jumps by about 2G per switch
-    assert np.max(np.abs(np.diff(runs["adaptive-ism"].trace["u"][:, 0, 0]))) < 0.1
-    assert np.max(np.abs(np.diff(runs["defoort-ism"].trace["u"][:, 0, 0]))) > 2.0
+    # u is the integral of u̇: per-tick steps are h |u̇|, small. (3.13) on the chain (a = 0, b = 1)
+    # is u = w_nom − G sign s, so at every sign switch of s it jumps by at least 2G − |Δw_nom|;
+    # every step of (3.22) is below the smallest of those jumps
+    d = runs["defoort-ism"]
+    u_d, s, w = d.trace["u"][:, 0, 0], d.trace["ctrl/s"][:, 0, 0], d.trace["ctrl/w_nom"][:, 0, 0]
+    flips = np.flatnonzero(s[1:] * s[:-1] < 0) + 1
+    jumps = np.abs(u_d[flips] - u_d[flips - 1])
+    G = float(d.data["controller"]["G"])
+    assert flips.size and np.all(jumps >= 2 * G - np.abs(w[flips] - w[flips - 1]) - 1e-12)
+    assert np.max(np.abs(np.diff(runs["adaptive-ism"].trace["u"][:, 0, 0]))) < jumps.min()
 
 
 def test_adaptive_gain_grows_only_outside_the_dead_zone(runs):
@@ -104,14 +114,17 @@ def test_pendulum_adaptive_control_is_far_smoother_than_3_13(pendulum):
     u_d = pendulum["defoort-ism"].trace["u"][:, 0, 0]
     assert tv(u_a) < 0.1 * tv(u_d)
     assert np.max(np.abs(np.diff(u_d))) > 10.0     # (3.13) switches by 2G/b ≈ 13.7 N (b ≈ 1.46 upright)
-    assert np.max(np.abs(np.diff(u_a))) < 1.0      # the integrated law moves by h |u̇| per tick
+    # the integrated law moves by h |u̇| per tick: less than any switch of (3.13) (sign flips of s)
+    s = pendulum["defoort-ism"].trace["ctrl/s"][:, 0, 0]
+    flips = np.flatnonzero(s[1:] * s[:-1] < 0) + 1
+    assert flips.size and np.max(np.abs(np.diff(u_a))) < np.min(np.abs(u_d[flips] - u_d[flips - 1]))
 
 
 def test_pendulum_nominal_model_is_3_27_without_delta():
-    from controllers.integral import PendulumModel
+    from mjsmc.controllers.integral import PendulumModel
     from mjsmc.plants import inverted_pendulum as ip
 
-    model = PendulumModel(2, params=ip.PendulumParams(delta_scale=0.0))
+    model = PendulumModel(2, drift_and_gain=functools.partial(ip.drift_and_gain, p=ip.PendulumParams(delta_scale=0.0)))
     meas = {"q": np.array([[0.3]]), "qdot": np.array([[-0.4]]), "qddot": np.array([[1.0]])}
     ref = np.array([[0.1], [0.2], [0.5]])
     z, zn_dot, a, b = model.evaluate(meas, ref)

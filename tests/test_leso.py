@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 from scipy.signal import cont2discrete, impulse
 
-from controllers.observers import LinearESO
+from mjsmc.controllers.observers import LinearESO
 from mjsmc.errors import ConfigError
 
 B0 = 57.78                      # VTOL input gain, (4.140) [rad/s² per V]

@@ -18,8 +18,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from controllers.derivatives import LEVANT_THESIS_GAINS, AccelerationSource
-from controllers.observers import LevantDifferentiator
+from mjsmc.controllers.derivatives import LEVANT_THESIS_GAINS, AccelerationSource
+from mjsmc.controllers.observers import LevantDifferentiator
 from mjsmc.errors import ConfigError
 
 W = 2 * np.pi            # test sine ω [rad/s] (1 Hz): f = sin ωt, ḟ = ω cos ωt, |f̈| ≤ L = ω²

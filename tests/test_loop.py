@@ -1,4 +1,4 @@
-"""The sampled-data loop (mjsmc.loop.run_loop) with small test controllers.
+"""The sampled-data loop (mjsmc.loop.simulate) with small test controllers.
 
 Plants: a free MuJoCo hinge of known inertia (body izz + armature, no gravity, a unit-gear
 motor, RK4) and a StateSpacePlant double integrator x1' = x2, x2' = u / I. With the torque
@@ -21,8 +21,8 @@ import pytest
 # mjsmc first: importing controllers.base before mjsmc is a circular import (see
 # test_controller_interface_imports_on_its_own)
 from mjsmc.errors import DivergenceError
-from mjsmc.loop import LoopConfig, run_loop
-from controllers.base import Controller  # noqa: E402  (after mjsmc, see above)
+from mjsmc.loop import LoopConfig, simulate
+from mjsmc.controllers.base import Controller  # noqa: E402  (after mjsmc, see above)
 from mjsmc.plant import MujocoPlant
 from mjsmc.plants import two_link
 from mjsmc.statespace import StateSpacePlant
@@ -196,7 +196,7 @@ def test_command_is_held_over_its_period_and_position_equals_analytic_zoh(kind):
     n = len(TORQUES) - 1
     q0, v0 = 0.3, -0.2
     ctrl = OpenLoop(TORQUES, initial=7.0)  # reset output only shows in the tick-0 q̈
-    tr = run_loop(make_plant(kind, q0=(q0,), v0=(v0,)), ctrl, zero_ref, cfg(n))
+    tr = simulate(make_plant(kind, q0=(q0,), v0=(v0,)), ctrl, zero_ref, cfg(n))
     q, v = pos_vel(kind, tr)
     q_ref, v_ref = zoh_hinge(q0, v0, TORQUES[:n])
     tol = rounding_tol(n, 1.0)
@@ -216,7 +216,7 @@ def test_command_is_held_over_its_period_and_position_equals_analytic_zoh(kind):
 def test_trace_has_n_ticks_plus_one_rows_at_exact_integer_ns_ticks(kind):
     n = 12
     ctrl = OpenLoop(TORQUES)
-    tr = run_loop(make_plant(kind), ctrl, zero_ref, cfg(n))
+    tr = simulate(make_plant(kind), ctrl, zero_ref, cfg(n))
     assert len(tr) == n + 1
     assert tr.ticks_ns.dtype.kind == "i"
     assert np.array_equal(tr.ticks_ns, np.arange(n + 1, dtype=np.int64) * PERIOD_NS)
@@ -232,7 +232,7 @@ def test_trace_has_n_ticks_plus_one_rows_at_exact_integer_ns_ticks(kind):
 def test_trace_u_row_k_is_what_the_controller_returned_at_tick_k(kind):
     n = 12
     ctrl = OpenLoop(TORQUES)
-    tr = run_loop(make_plant(kind), ctrl, zero_ref, cfg(n))
+    tr = simulate(make_plant(kind), ctrl, zero_ref, cfg(n))
     returned = np.stack(ctrl.returned)
     assert returned.shape == (n + 1, 1, 1)
     assert np.array_equal(tr["u"], returned)
@@ -246,7 +246,7 @@ def test_trace_q_d_and_e_follow_reference_at_each_tick():
     def ramp(t):
         return np.array([[0.5 * t], [0.5], [0.0], [0.0]])
 
-    tr = run_loop(hinge_plant(), OpenLoop(TORQUES), ramp, cfg(n))
+    tr = simulate(hinge_plant(), OpenLoop(TORQUES), ramp, cfg(n))
     assert np.array_equal(tr["q_d"][:, 0, 0], 0.5 * tr.t)
     assert np.array_equal(tr["e"], tr["q"] - tr["q_d"])
 
@@ -260,7 +260,7 @@ def test_delay_shifts_applied_command_by_exactly_the_delay_ticks(kind, ticks):
     n = 12
     init = 0.6
     ctrl = OpenLoop(TORQUES, initial=init)
-    tr = run_loop(make_plant(kind), ctrl, zero_ref, cfg(n, delay_ticks=ticks))
+    tr = simulate(make_plant(kind), ctrl, zero_ref, cfg(n, delay_ticks=ticks))
     u, u_cmd = tr["u"][:, 0, 0], tr["u_cmd"][:, 0, 0]
     assert np.array_equal(u_cmd, TORQUES[: n + 1])
     assert np.array_equal(u[:ticks], np.full(ticks, init))  # the reset output fills the pipe
@@ -279,7 +279,7 @@ def test_saturation_clips_applied_u_while_u_cmd_keeps_raw_value(kind):
     n = 12
     limit = 1.5
     ctrl = OpenLoop(TORQUES, initial=-5.0)
-    tr = run_loop(make_plant(kind), ctrl, zero_ref, cfg(n, saturation=limit))
+    tr = simulate(make_plant(kind), ctrl, zero_ref, cfg(n, saturation=limit))
     u, u_cmd = tr["u"][:, 0, 0], tr["u_cmd"][:, 0, 0]
     assert np.array_equal(u_cmd, TORQUES[: n + 1])
     assert np.array_equal(u, np.clip(TORQUES[: n + 1], -limit, limit))
@@ -291,7 +291,7 @@ def test_saturation_clips_applied_u_while_u_cmd_keeps_raw_value(kind):
 
 def test_saturation_also_clips_the_reset_command_applied_before_tick_0():
     ctrl = OpenLoop(TORQUES, initial=-5.0)
-    run_loop(hinge_plant(), ctrl, zero_ref, cfg(2, saturation=1.5))
+    simulate(hinge_plant(), ctrl, zero_ref, cfg(2, saturation=1.5))
     np.testing.assert_allclose(ctrl.meas[0]["qddot"], [[-1.5 / INERTIA]], rtol=1e-14)
 
 
@@ -318,7 +318,7 @@ def test_disturbance_is_evaluated_at_every_substep_midpoint():
         return np.zeros((len(t), 1))
 
     n = 4
-    run_loop(hinge_plant(), OpenLoop(np.zeros(n + 1)), zero_ref, cfg(n), disturbance=spy)
+    simulate(hinge_plant(), OpenLoop(np.zeros(n + 1)), zero_ref, cfg(n), disturbance=spy)
     substep_calls = [c for c in calls if c.size == SUB]
     assert len(substep_calls) == n
     for k, c in enumerate(substep_calls):
@@ -329,8 +329,8 @@ def test_disturbance_is_evaluated_at_every_substep_midpoint():
 
 def test_100hz_disturbance_acts_between_ticks_and_matches_its_integral_to_midpoint_error():
     n = 20
-    full = run_loop(hinge_plant(), OpenLoop(np.zeros(n + 1)), zero_ref, cfg(n), disturbance=dist_100hz)
-    held = run_loop(hinge_plant(), OpenLoop(np.zeros(n + 1)), zero_ref, cfg(n), disturbance=dist_100hz_at_control_rate)
+    full = simulate(hinge_plant(), OpenLoop(np.zeros(n + 1)), zero_ref, cfg(n), disturbance=dist_100hz)
+    held = simulate(hinge_plant(), OpenLoop(np.zeros(n + 1)), zero_ref, cfg(n), disturbance=dist_100hz_at_control_rate)
     _, v_full = pos_vel("mujoco", full)
     _, v_held = pos_vel("mujoco", held)
     t = full.t
@@ -362,7 +362,7 @@ def test_measured_qddot_is_held_torque_plus_disturbance_at_t_k_over_inertia():
 
     init = 0.9
     ctrl = OpenLoop(TORQUES, initial=init)
-    tr = run_loop(hinge_plant(), ctrl, zero_ref, cfg(n), disturbance=dist)
+    tr = simulate(hinge_plant(), ctrl, zero_ref, cfg(n), disturbance=dist)
     held = np.concatenate([[init], tr["u"][:-1, 0, 0]])  # torque acting at t_k: u_{k-1}, reset at k = 0
     t = tr.t
     expected = (held + 0.3 + 0.2 * np.cos(2 * math.pi * 37.0 * t)) / INERTIA
@@ -379,7 +379,7 @@ def test_statespace_measured_xdot_is_held_input_plus_disturbance_at_t_k():
         return (0.4 * np.asarray(t, float) + 0.1)[:, None]
 
     ctrl = OpenLoop(TORQUES, initial=0.9)
-    tr = run_loop(ss_plant(), ctrl, zero_ref, cfg(n), disturbance=dist)
+    tr = simulate(ss_plant(), ctrl, zero_ref, cfg(n), disturbance=dist)
     held = np.concatenate([[0.9], tr["u"][:-1, 0, 0]])
     expected = (held + 0.4 * tr.t + 0.1) / INERTIA
     got = np.array([m["xdot"][0, 1] for m in ctrl.meas])
@@ -408,7 +408,7 @@ class BadAtTick(OpenLoop):
 @pytest.mark.parametrize("value", [float("nan"), 1e12, -1e12, float("inf")])
 def test_bad_controller_output_at_tick_7_raises_divergence_with_time_message_and_partial_trace(kind, value):
     with pytest.raises(DivergenceError) as info:
-        run_loop(make_plant(kind), BadAtTick(7, value), zero_ref, cfg(20))
+        simulate(make_plant(kind), BadAtTick(7, value), zero_ref, cfg(20))
     err = info.value
     assert err.t == 7 * PERIOD_NS / 1e9
     assert err.t == pytest.approx(7 * H, abs=1e-15)
@@ -422,7 +422,7 @@ def test_bad_controller_output_at_tick_7_raises_divergence_with_time_message_and
 
 def test_divergence_names_the_batch_member_that_diverged():
     with pytest.raises(DivergenceError) as info:
-        run_loop(hinge_plant(q0=(0.0, 0.1, 0.2), v0=(0.0, 0.0, 0.0)), BadAtTick(7, float("nan"), member=2),
+        simulate(hinge_plant(q0=(0.0, 0.1, 0.2), v0=(0.0, 0.0, 0.0)), BadAtTick(7, float("nan"), member=2),
                  zero_ref, cfg(20))
     assert info.value.member == 2
     assert "member 2" in str(info.value)
@@ -440,7 +440,7 @@ def two_link_plant(q0=((0.1, 2.4),)):
 
 def _run_pd(plant_factory, ref, **kw):
     nu = 2 if plant_factory is two_link_plant else 1
-    return run_loop(plant_factory(), PD(kp=300.0, kd=30.0, nu=nu), ref, cfg(40, **kw), disturbance=sine_disturbance(nu))
+    return simulate(plant_factory(), PD(kp=300.0, kd=30.0, nu=nu), ref, cfg(40, **kw), disturbance=sine_disturbance(nu))
 
 
 def sine_disturbance(nv):
@@ -480,7 +480,7 @@ def test_noise_seed_changes_the_run_and_noise_reaches_only_the_controller():
     # what the controller measured is the true q (the trace's q) plus the seeded N(0, σ²)
     # stream, drawn pos then vel, once at reset and once per tick
     ctrl = PD(kp=300.0, kd=30.0)
-    tr = run_loop(hinge_plant(), ctrl, zero_ref, cfg(10, noise_pos=1e-3, noise_vel=1e-2, noise_seed=5))
+    tr = simulate(hinge_plant(), ctrl, zero_ref, cfg(10, noise_pos=1e-3, noise_vel=1e-2, noise_seed=5))
     rng = np.random.default_rng(5)
     rng.standard_normal((1, 1)), rng.standard_normal((1, 1))  # reset
     for k, m in enumerate(ctrl.meas):
@@ -497,9 +497,9 @@ def test_batch_of_four_inertias_equals_four_single_runs_bit_for_bit():
     v0 = (0.0, 0.5, -0.5, 1.0)
     dist = sine_disturbance(1)
     c = cfg(40)
-    batch = run_loop(hinge_plant(q0, v0, inertias=izz), PD(), zero_ref, c, disturbance=dist)
+    batch = simulate(hinge_plant(q0, v0, inertias=izz), PD(), zero_ref, c, disturbance=dist)
     for i in range(4):
-        single = run_loop(hinge_plant((q0[i],), (v0[i],), inertias=(izz[i],)), PD(), zero_ref, c, disturbance=dist)
+        single = simulate(hinge_plant((q0[i],), (v0[i],), inertias=(izz[i],)), PD(), zero_ref, c, disturbance=dist)
         assert set(single.signals) == set(batch.signals)
         for k in batch.signals:
             assert np.array_equal(batch[k][:, i], single[k][:, 0]), (i, k)
@@ -510,7 +510,7 @@ def test_batch_of_four_inertias_equals_four_single_runs_bit_for_bit():
 def test_batch_members_follow_their_own_inertia_analytically():
     izz = (0.05, 0.1, 0.2, 0.4)
     n = 12
-    tr = run_loop(hinge_plant((0.0,) * 4, (0.0,) * 4, inertias=izz), OpenLoop(TORQUES), zero_ref, cfg(n))
+    tr = simulate(hinge_plant((0.0,) * 4, (0.0,) * 4, inertias=izz), OpenLoop(TORQUES), zero_ref, cfg(n))
     for i, z in enumerate(izz):
         q_ref, _ = zoh_hinge(0.0, 0.0, TORQUES[:n], inertia=z + ARM)
         np.testing.assert_allclose(tr["q"][:, i, 0], q_ref, rtol=0, atol=rounding_tol(n, 1.0))
@@ -550,9 +550,9 @@ def test_loop_config_rejects_duration_not_a_whole_number_of_periods(duration):
 def test_run_loop_refuses_bad_timing_before_touching_the_plant():
     ctrl = OpenLoop(TORQUES)
     with pytest.raises(ValueError):
-        run_loop(hinge_plant(), ctrl, zero_ref, LoopConfig(control_rate=200.0, duration=0.0125))
+        simulate(hinge_plant(), ctrl, zero_ref, LoopConfig(control_rate=200.0, duration=0.0125))
     with pytest.raises(ValueError):
-        run_loop(hinge_plant(), ctrl, zero_ref, LoopConfig(control_rate=3.0, duration=1.0))
+        simulate(hinge_plant(), ctrl, zero_ref, LoopConfig(control_rate=3.0, duration=1.0))
     assert ctrl.times == [] and ctrl.reset_meas is None
 
 
@@ -560,11 +560,14 @@ def test_run_loop_refuses_bad_timing_before_touching_the_plant():
 
 
 def test_controller_interface_imports_on_its_own():
-    # a user writing a controller starts with `from controllers.base import Controller`;
-    # fails today: controllers.base -> mjsmc.errors -> mjsmc/__init__ -> api -> scenarios ->
-    # controllers.terminal -> controllers.base (partially initialised): package bug
-    root = Path(__file__).resolve().parents[1]
-    env = {**os.environ, "PYTHONPATH": str(root)}
-    res = subprocess.run([sys.executable, "-c", "from controllers.base import Controller"],
-                         cwd=root, env=env, capture_output=True, text=True, timeout=60)
+    # a user writing a controller starts with `from mjsmc.controllers.base import Controller`
+    res = subprocess.run([sys.executable, "-c", "from mjsmc.controllers.base import Controller"],
+                         cwd=Path(__file__).resolve().parents[1], capture_output=True, text=True, timeout=60)
     assert res.returncode == 0, res.stderr.strip().splitlines()[-1]
+
+
+def test_no_generic_top_level_controllers_module_is_installed(tmp_path):
+    # controllers/ installs as mjsmc.controllers; outside the checkout `import controllers` must fail
+    res = subprocess.run([sys.executable, "-c", "import controllers"], cwd=tmp_path, capture_output=True,
+                         text=True, timeout=60, env={k: v for k, v in os.environ.items() if k != "PYTHONPATH"})
+    assert res.returncode != 0 and "ModuleNotFoundError" in res.stderr

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from scipy.linalg import solve_continuous_lyapunov
 
-from controllers.base import Controller
-from controllers.multivariable import AdaptiveSMCLaw, FirstOrderSMCLaw
+from mjsmc.controllers.base import Controller
+from mjsmc.controllers.multivariable import AdaptiveSMCLaw, FirstOrderSMCLaw
 from mjsmc.errors import ConfigError
-from mjsmc.loop import LoopConfig, run_loop
+from mjsmc.loop import LoopConfig, simulate
 from mjsmc.metrics import tv
 from mjsmc.signals import ConstantReference
 from mjsmc.statespace import StateSpacePlant
@@ -23,34 +23,57 @@ A_V = np.array([[0, 1, 0], [-0.153 * GR, -9.1 * KV, 1114.65 * LM * SF], [0, 0, -
 B_V = np.array([0, 0, 1 / TMR])
 
 
-def _a_vv(c1, c2, c3):
+def _a_vv(c1, c2, c3, A=A_V):
     """(4.79)-(4.81): the PI sliding dynamics on χ = [∫e11v, e11v, e12v]."""
-    a11, a12 = A_V[:2, :2], A_V[:2, 2:]
+    a11, a12 = A[:2, :2], A[:2, 2:]
     avs = a11 - a12 @ np.array([c1]) / c2
     avt = a12 @ np.array([c3]) / c2
     return np.array([[0, 1, 0], [0, 0, 1], [-avt[1, 0], avs[1, 0] - avt[1, 1], avs[1, 1]]])
 
 
-def test_horizontal_certificate_4_87_matches_the_printed_surface():
-    a11, a12 = A_H[:2, :2], A_H[:2, 2:]
-    a_hs = a11 - a12 @ np.array([[11.0, 7.0]]) / 7.0                      # (4.59), c1h = [11 7], c2h = 7
-    P = solve_continuous_lyapunov(a_hs.T, -np.array([[98.61, 7.98], [7.98, 78.29]]))   # (4.60) with R_h
-    assert np.allclose(P, [[122.27, 27.28], [27.28, 53.24]], atol=0.02)  # P_h (4.87) to its printed digits
+def _unit_matrices(n):
+    return [np.outer(np.eye(n)[i], np.eye(n)[j]) for i in range(n) for j in range(n)]
+
+
+def test_horizontal_certificate_4_87_matches_the_scenarios_surface():
+    """The TRMS scenario's c_h on the module's (4.31) makes the printed P_h (4.87) solve (4.60)
+    with the printed R_h, to the printed digits: P and R are printed to 0.01, so P is within
+    0.005 + 0.005 max Σ_kl |L⁻¹(E_kl)| (L the Lyapunov operator, E_kl the unit matrices)."""
+    from mjsmc.plants import trms
+    from mjsmc.scenarios import get_scenario
+
+    c = np.array(get_scenario("trms-step").data["controllers"]["asmc"]["c_h"])     # [c1h, c2h]
+    A = trms.printed_linearization()["A_h"]
+    a_hs = A[:2, :2] - A[:2, 2:] @ c[None, :2] / c[2]                               # (4.59)
+    R_h = np.array([[98.61, 7.98], [7.98, 78.29]])
+    P = solve_continuous_lyapunov(a_hs.T, -R_h)                                    # (4.60)
+    tol = 0.005 + 0.005 * np.max(sum(np.abs(solve_continuous_lyapunov(a_hs.T, -E)) for E in _unit_matrices(2)))
+    np.testing.assert_allclose(P, [[122.27, 27.28], [27.28, 53.24]], rtol=0, atol=tol)
 
 
 def test_vertical_certificate_4_88_needs_c1v_11_7_and_c3v_7_0p8_not_the_printed_values():
     """R_v = −(a_vvᵀP_v + P_v a_vv) with the printed P_v (4.88): the printed c1v = [11 8], c3v = [7 0.5]
-    miss R_v by 7.4; c1v = [11 7], c3v = [7 0.8] reproduce it to its printed digits."""
+    miss R_v by 7.4; the scenario's c1v = [11 7], c3v = [7 0.8] reproduce it to its printed digits:
+    R_v is printed to 0.1 and P_v to 0.01, so within 0.05 + 0.005 max Σ_kl |a_vvᵀE_kl + E_kl a_vv|."""
+    from mjsmc.plants import trms
+    from mjsmc.scenarios import get_scenario
+
+    g = get_scenario("trms-step").data["controllers"]["asmc"]
+    c, c3 = np.array(g["c_v"]), np.array(g["c3_v"])
+    A_v = trms.printed_linearization()["A_v"]
     Pv = np.array([[105.10, 30.49, 59.89], [30.49, 288.55, 28.08], [59.89, 28.08, 199.89]])
     Rv = np.array([[15.5, 1.5, 8.3], [1.5, 35.6, 1.3], [8.3, 1.3, 30.1]])
 
-    def miss(c1, c3):
-        A = _a_vv(c1, 12.0, c3)
-        return np.max(np.abs(-(A.T @ Pv + Pv @ A) - Rv))
+    def miss_and_tol(c1, c3):
+        A = _a_vv(c1, c[2], c3, A_v)
+        tol = 0.05 + 0.005 * np.max(sum(np.abs(A.T @ E + E @ A) for E in _unit_matrices(3)))
+        return np.max(np.abs(-(A.T @ Pv + Pv @ A) - Rv)), tol
 
-    assert miss([11, 8], [7, 0.5]) > 5
-    assert miss([11, 7], [7, 0.8]) < 0.06
-    assert np.all(np.linalg.eigvals(_a_vv([11, 7], 12.0, [7, 0.8])).real < 0)
+    miss, tol = miss_and_tol([11, 8], [7, 0.5])
+    assert miss > tol                                    # the printed gains: off by 7.4
+    miss, tol = miss_and_tol(c[:2], c3)
+    assert miss <= tol
+    assert np.all(np.linalg.eigvals(_a_vv(c[:2], c[2], c3, A_v)).real < 0)
 
 
 class _Subsystem(Controller):
@@ -84,7 +107,7 @@ def _run(law, A, B, x0, r, f_extra=None, duration=30.0, rate=100.0):
 
     plant = StateSpacePlant(f, np.array([x0]), 1, None, 1.0 / rate)
     ref = ConstantReference((r, 0.0, 0.0))
-    return run_loop(plant, _Subsystem(law, 1.0 / rate), ref, LoopConfig(control_rate=rate, duration=duration))
+    return simulate(plant, _Subsystem(law, 1.0 / rate), ref, LoopConfig(control_rate=rate, duration=duration))
 
 
 def _hs_law(**kw):
@@ -120,6 +143,9 @@ def test_pi_surface_removes_the_pitch_offset_that_the_plain_surface_leaves():
     kw = dict(kappa=2.0, k1=1.3, rate=0.8, T0=0.5, epsilon=1e-3)
     p = _run(AdaptiveSMCLaw(A_V, B_V, 0.01, c=c, **kw), A_V, B_V, [0.0, 0.0, 0.0], r, duration=80.0)
     pi = _run(AdaptiveSMCLaw(A_V, B_V, 0.01, c=c, c3=[7.0, 0.8], **kw), A_V, B_V, [0.0, 0.0, 0.0], r, duration=80.0)
+    # 1 %: the slowest sliding eigenvalue is −0.108 (plain, a_vs) and −0.070 (PI, _a_vv), so 80 s
+    # leave e^{−0.108·80} = 2e-4 and e^{−0.070·80} = 3.7e-3 of the initial offset (|r| = 1.14 |e1_ss|):
+    # 0.02 % and 0.4 % of e1_ss, with a factor 2.4 left for the reaching phase and the modes' shape
     assert p["e"][-1, 0, 0] == pytest.approx(e1_ss, rel=0.01)
     assert abs(pi["e"][-1, 0, 0]) < 0.01 * abs(e1_ss)
 

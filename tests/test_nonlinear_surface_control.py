@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import mjsmc
-from controllers import nonlinear_surface as ns
+from mjsmc.controllers import nonlinear_surface as ns
 from mjsmc import metrics as mx
 
 CTRLS = ("nonlinear", "linear-1", "linear-2", "linear-3")
@@ -40,8 +40,17 @@ def test_every_surface_ends_in_the_2_percent_band_of_the_set_point(runs):
     for r in runs.values():
         y = r.trace["q"][:, 0, 0]
         assert abs(y[-1] - 1.0) < 0.02
-        # the DC gain is 1/20, so holding y = 1 takes u = 20 (up to the zero-mean f_m)
-        assert abs(np.mean(r.trace["u"][-200:, 0, 0]) - 20.0) < 1.0
+        # the DC gain is 1/20, so holding y = 1 takes u = 20 (up to the zero-mean f_m). Exactly:
+        # (6.31) is u = ẋ3 + 13 x3 + 32 x2 + 20 x1 − a sin ωt, so over the last T = 1 s (the 200
+        # commands held there) mean u − 20 = (Δx3 + 13 Δx2 + 32 Δx1)/T + 20 (mean x1 − 1) − mean f_m,
+        # |mean x1 − 1| ≤ max|x1 − 1| + h max|x2| on the samples, |mean f_m| ≤ 2a/(ωT)
+        x, h = r.trace["q"][-201:, 0, :], r.trace.t[1] - r.trace.t[0]
+        T = 200 * h
+        a, om = float(r.data["plant"]["amplitude"]), float(r.data["plant"]["omega"])
+        dx = x[-1] - x[0]
+        bound = (abs(dx[2] + 13 * dx[1] + 32 * dx[0]) / T + 20 * (np.abs(x[:, 0] - 1.0).max() + h * np.abs(x[:, 1]).max())
+                 + 2 * a / (om * T))
+        assert abs(np.mean(r.trace["u"][-201:-1, 0, 0]) - 20.0) <= bound
 
 
 def test_upsilon_derivatives_equal_finite_differences():
@@ -57,12 +66,10 @@ def test_upsilon_derivatives_equal_finite_differences():
 def test_builder_uses_the_printed_design():
     """The scenario computes F and P from ξ, t_s and R (the stated procedure); for ξ = 0.4,
     t_s = 3.5 s, R = 0.1 I that is the printed F = [8.1633 2.2857] and P of (6.35)."""
-    from mjsmc.api import scenario_data
     from mjsmc.scenarios import get_scenario
 
     scn = get_scenario("process-delay")
-    d = scenario_data(scn, "nonlinear", {})
-    built = scn.builder([d], "nonlinear", dict(d["controllers"]["nonlinear"]))
+    built = scn.setup(None, "nonlinear")
     np.testing.assert_allclose(built.controller.F, [[8.1633, 2.2857]], atol=5e-5)
     np.testing.assert_allclose(built.controller.P, [[0.2144, 0.0061], [0.0061, 0.0246]], atol=5e-5)
 
@@ -81,15 +88,13 @@ def test_batch_equals_single_runs():
 def test_triple_integrator_design_gives_the_printed_P_of_6_44_but_for_transposed_digits():
     """ξ = 0.3, t_s = 5 s, R = 0.1 I give P = [[0.2647, 0.0070], [0.0070, 0.0356]]; (6.44) prints
     P11 = 0.2674, the same digits transposed (notes 6-10); P12 and P22 agree."""
-    from mjsmc.api import scenario_data
     from mjsmc.scenarios import get_scenario
 
     scn = get_scenario("triple-nonlinear")
-    d = scenario_data(scn, "nonlinear", {})
-    built = scn.builder([d], "nonlinear", dict(d["controllers"]["nonlinear"]))
+    built = scn.setup(None, "nonlinear")
     P = built.controller.P
     np.testing.assert_allclose([P[0, 1], P[1, 0], P[1, 1]], [0.0070, 0.0070, 0.0356], atol=5e-5)
-    assert round(P[0, 0], 4) == 0.2647 and round(P[0, 0], 4) != 0.2674
+    assert round(P[0, 0], 4) == 0.2647             # so not the printed 0.2674
 
 
 @pytest.fixture(scope="module")
@@ -105,4 +110,5 @@ def test_nonlinear_surface_settles_faster_with_less_overshoot_and_far_less_tv_th
         idx[c] = (mx.overshoot_pct(t, y, 1.0, 0.0), mx.settling_time(t, y, 0.0, 0.02, 1.0), r.metrics["tv"][0, 0])
     assert idx["nonlinear"][0] < idx["defoort"][0]
     assert idx["nonlinear"][1] < idx["defoort"][1]
+    # Table 6.3 prints TV 35.61 against 642.05, a ratio of 0.055: "far less" is that decade
     assert idx["nonlinear"][2] < 0.1 * idx["defoort"][2]

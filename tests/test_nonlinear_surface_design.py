@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from controllers import nonlinear_surface as ns
+from mjsmc.controllers import nonlinear_surface as ns
 from mjsmc.errors import ConfigError
 
 A11 = np.array([[0.0, 1.0], [0.0, 0.0]])          # (6.32)

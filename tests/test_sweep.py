@@ -17,7 +17,7 @@ import pytest
 import mjsmc
 from mjsmc.cli import main
 from mjsmc.errors import ConfigError
-from mjsmc.loop import LoopConfig, run_loop
+from mjsmc.loop import LoopConfig, simulate
 from mjsmc.signals import ConstantReference
 from mjsmc.statespace import StateSpacePlant
 from mjsmc.sweep import make_spec, parse_grid, run_sweep
@@ -139,7 +139,7 @@ def test_a_diverged_member_is_masked_with_its_time_and_the_others_run_undisturbe
     their single runs."""
     from dataclasses import dataclass
 
-    from controllers.base import Controller
+    from mjsmc.controllers.base import Controller
 
     @dataclass
     class P:
@@ -157,18 +157,18 @@ def test_a_diverged_member_is_masked_with_its_time_and_the_others_run_undisturbe
 
     a = np.array([-1.0, 20.0, 0.5])
     cfg = LoopConfig(control_rate=100.0, duration=1.5, on_divergence="mask")
-    tr = run_loop(StateSpacePlant(f, np.ones((3, 1)), 1, P(a), 0.01), Zero(0.01), ConstantReference((0.0,)), cfg)
+    tr = simulate(StateSpacePlant(f, np.ones((3, 1)), 1, P(a), 0.01), Zero(0.01), ConstantReference((0.0,)), cfg)
     t_star = np.log(1e8 / 20.0) / 20.0
     assert np.isnan(tr.meta["diverged_at"][[0, 2]]).all()
     assert t_star <= tr.meta["diverged_at"][1] < t_star + 0.01 + 1e-12
     k = int(round(tr.meta["diverged_at"][1] / 0.01))
     assert np.all(np.isfinite(tr["q"][:k, 1])) and np.all(np.isnan(tr["q"][k:, 1]))
     for i in (0, 2):
-        single = run_loop(StateSpacePlant(f, np.ones((1, 1)), 1, P(a[i : i + 1]), 0.01), Zero(0.01),
+        single = simulate(StateSpacePlant(f, np.ones((1, 1)), 1, P(a[i : i + 1]), 0.01), Zero(0.01),
                           ConstantReference((0.0,)), LoopConfig(control_rate=100.0, duration=1.5))
         np.testing.assert_array_equal(tr["q"][:, i], single["q"][:, 0])
     with pytest.raises(mjsmc.errors.DivergenceError):   # the default still stops the run
-        run_loop(StateSpacePlant(f, np.ones((3, 1)), 1, P(a), 0.01), Zero(0.01), ConstantReference((0.0,)),
+        simulate(StateSpacePlant(f, np.ones((3, 1)), 1, P(a), 0.01), Zero(0.01), ConstantReference((0.0,)),
                  LoopConfig(control_rate=100.0, duration=1.5))
 
 

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import mjsmc
-from controllers.pid import pid_by_pole_placement
+from mjsmc.controllers.pid import pid_by_pole_placement
 
 P_H = np.array([[122.27, 27.28], [27.28, 53.24]])
 R_H = np.array([[98.61, 7.98], [7.98, 78.29]])
@@ -73,8 +73,16 @@ def test_voltages_are_smoother_than_first_order_smc_tracking_as_well_on_the_same
     first = mjsmc.run("trms-step", "smc1")
     # a fair reference: the first-order SMC tracks at least as well ...
     assert np.all(first.metrics["error_index"][0] <= step.metrics["error_index"][0])
-    # ... and its voltages move at least five times as much, on both subsystems
-    assert np.all(step.metrics["tv"][0] < 0.2 * first.metrics["tv"][0])
+    # ... and its voltages move more, on both subsystems
+    assert np.all(step.metrics["tv"][0] < first.metrics["tv"][0])
+    # per tick: (4.22) integrates its switching, so it moves by h|u̇|; the first-order law
+    # u = −(cB)⁻¹[cAE + c3 e1 + k1 s + K sign s] jumps by about 2K/(cB) at every sign change of s.
+    # Every step of the adaptive voltages is below every such switch
+    for ch in range(2):
+        u1, s1 = first.trace["u"][:, 0, ch], first.trace["ctrl/s"][:, 0, ch]
+        flips = np.flatnonzero(s1[1:] * s1[:-1] < 0) + 1
+        assert flips.size, ch
+        assert np.max(np.abs(np.diff(step.trace["u"][:, 0, ch]))) < np.min(np.abs(u1[flips] - u1[flips - 1])), ch
 
 
 def test_trms_batch_members_equal_single_runs():

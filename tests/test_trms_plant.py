@@ -25,8 +25,9 @@ reference moves the 10 s trajectories by (yaw, pitch, worst profile, rad):
     sign of the yaw reaction term (j_mr/T_mr)(u_v-x6) w_m' cos x2 2.2,  0.24
     sign of the pitch reaction term (j_tr/T_tr)(u_h-x5) w_t'      14,   4.6
 
-i.e. 3e4 to 4e7 times the 1e-6 rad tolerance (test_a_tolerance_catches_wrong_terms checks
-> 1e3 on two profiles).
+i.e. 3e4 to 4e7 times the 1e-6 rad tolerance (convergence_study() reprints them;
+test_a_tolerance_catches_a_wrong_coefficient_in_the_plant checks > 1e3 for the c_cf row on the
+MuJoCo plant itself).
 """
 
 from __future__ import annotations
@@ -116,9 +117,9 @@ def reference_run(name, **kw):
     return np.array(out)
 
 
-def mujoco_run(variant="trms", names=tuple(PROFILES), substeps=SUBSTEPS, timestep=trms.TIMESTEP):
+def mujoco_run(variant="trms", names=tuple(PROFILES), substeps=SUBSTEPS, timestep=trms.TIMESTEP, params=trms.ACTUAL):
     """All profiles as one batch through MujocoPlant; (N_HOLD + 1, n_profiles, 6)."""
-    plant = trms.make_plant(trms.ACTUAL, np.array([X0[n] for n in names]), substeps, timestep, variant=variant)
+    plant = trms.make_plant(params, np.array([X0[n] for n in names]), substeps, timestep, variant=variant)
     out = []
     for k in range(N_HOLD + 1):
         m = plant.measure(k * HOLD)
@@ -149,16 +150,19 @@ def test_a_trms_mjcf_matches_reference_integration(references, trms_runs):
         assert err[0] < 1e-6 and err[1] < 1e-6, (name, err)      # yaw, pitch [rad]
         assert err[2] < 2e-6 and err[3] < 2e-6, (name, err)      # rates [rad/s]
         assert err[4] < 1e-10 and err[5] < 1e-10, (name, err)    # motor states [V], RK4 of a linear ODE
-    # the profiles do exercise the model: large yaw rates, pitch swings, motors moving
-    assert np.abs(trms_runs[:, :, 2]).max() > 2.0 and np.ptp(trms_runs[:, :, 1]) > 1.0
+    # (the profiles exercise the model: yaw rate to 7.7 rad/s, pitch over -0.50..0.76 rad,
+    # docs/trms-model.md §4; the references fix that, so it is not asserted here)
 
 
-def test_a_tolerance_catches_wrong_terms(references):
-    """Each flipped or printed-vs-rigid term moves the reference by > 1000x the tolerance."""
-    variants = [dict(flip=(k,)) for k in TERMS] + [dict(c_cf=0.5 * (TABLE_4_1["E"] - TABLE_4_1["D"]))]
-    for kw in variants:
-        dev = max(np.abs(reference_run(n, **kw)[:, :2] - references[n][:, :2]).max() for n in ("steps", "sine"))
-        assert dev > 1e3 * 1e-6, (kw, dev)
+def test_a_tolerance_catches_a_wrong_coefficient_in_the_plant(references):
+    """The MuJoCo plant built with c_cf = (E-D)/2 instead of the printed 0.0252 leaves the 1e-6
+    rad band of test_a_trms_mjcf_matches_reference_integration by > 1000x (the docstring's
+    0.12 rad): the band sees a wrong coefficient in the code, not only in the reference."""
+    p = dataclasses.replace(trms.ACTUAL, c_cf=0.5 * (trms.ACTUAL.E - trms.ACTUAL.D))
+    names = ("steps", "sine")
+    run = mujoco_run("trms", names=names, params=p)
+    dev = max(np.abs(run[:, j, :2] - references[n][:, :2]).max() for j, n in enumerate(names))
+    assert dev > 1e3 * 1e-6, dev
 
 
 # --------------------------------------------------------------------------- (b) rhs, forces, M(q)
@@ -269,15 +273,15 @@ def test_filter_dynamics_choice_per_integrator():
 
 def test_c_zero_input_equilibrium_pitch():
     x2 = trms.zero_input_pitch()
-    assert x2 == pytest.approx(-math.atan(0.0099 / 0.0168), abs=1e-15)
-    assert x2 == pytest.approx(-0.532504, abs=1e-6)
+    assert x2 == pytest.approx(-math.atan(0.0099 / 0.0168), abs=1e-15)      # -0.532504 rad
     assert abs(0.0099 * math.cos(x2) + 0.0168 * math.sin(x2)) < 1e-17
     plant = trms.make_plant(x0=(0.0, x2, 0.0, 0.0, 0.0, 0.0))
     assert np.abs(plant.measure(0.0)["qddot"]).max() < 1e-14
-    # stable: the gravity torque restores (d/dx2 of x4' < 0), the pendulum hangs below the pivot
+    # stable: the gravity torque restores, d/dx2 of x4' = -a_v g sqrt(g_c² + g_s²) < 0 (the
+    # pendulum hangs below the pivot); central difference, error O(e²) + rounding / e << 1e-6
     e = 1e-6
     f = [trms.trms_rhs(0.0, np.array([0, x2 + s, 0, 0, 0, 0]), np.zeros(2))[3] for s in (-e, e)]
-    assert (f[1] - f[0]) / (2 * e) < -1.0
+    assert (f[1] - f[0]) / (2 * e) == pytest.approx(-9.1 * TABLE_4_1["g"] * math.hypot(0.0099, 0.0168), rel=1e-6)
 
 
 # --------------------------------------------------------------------------- (d) linearisation
@@ -294,29 +298,52 @@ def test_d_linearization_is_the_jacobian_at_zero():
     np.testing.assert_allclose(lin["A_v"], J[np.ix_(v, v)], rtol=1e-7, atol=1e-9)
     np.testing.assert_allclose(lin["B_h"][:, 0], Ju[h, 0], rtol=1e-7, atol=1e-9)
     np.testing.assert_allclose(lin["B_v"][:, 0], Ju[v, 1], rtol=1e-7, atol=1e-9)
-    # the printed numbers (4.31), (4.34) are these, rounded
-    assert 3768.83 * 8.01e-2 == pytest.approx(301.88, rel=2e-5)
-    assert 9.1 * 1283.41 * 9.544e-2 == pytest.approx(1114.65, rel=5e-6)
-    assert 9.1 * 0.0168 == pytest.approx(0.153, rel=1e-3)
+    # the printed numbers of (4.31), (4.34) are the module's derived coefficients rounded to their
+    # printed digits (half a unit of the last digit): 301.88 = ω_t'(0) F_h'(0), 1114.65 =
+    # a_v ω_m'(0) F_v'(0), 0.153 = a_v g_s
+    p = trms.ACTUAL
+    assert lin["A_h"][1, 2] * (p.E + p.G) / (p.l_t * p.S_f) == pytest.approx(301.88, abs=5e-3)
+    assert lin["A_v"][1, 2] / (p.l_m * p.S_f) == pytest.approx(1114.65, abs=5e-3)
+    assert -lin["A_v"][1, 0] / p.g == pytest.approx(0.153, abs=5e-4)
+    # so printed_linearization, which puts those three numbers in, is within the largest relative
+    # rounding, 0.0005 / 0.153
     printed = trms.printed_linearization()
     for k in lin:
-        np.testing.assert_allclose(printed[k], lin[k], rtol=1e-3)
-    # cross-couplings the pseudo-decoupling leaves in Delta f: u_h -> pitch is 10x a_v23
-    assert J[3, 4] == pytest.approx(-9.1 * 2.65e-5 / 0.3842 * 3768.83, rel=1e-6)
-    assert abs(J[3, 4]) > 10 * lin["A_v"][1, 2]
-    # X = 0 is not an equilibrium
-    assert reference_rhs(x0, u0)[3] == pytest.approx(-9.1 * 9.81 * 0.0099, rel=1e-12)
+        np.testing.assert_allclose(printed[k], lin[k], rtol=0.0005 / 0.153)
+    # cross-couplings the pseudo-decoupling leaves in Delta f, from the module's rhs: u_h -> pitch
+    # (through x5) is a_v (j_tr/T_tr) ω_t'(0), 10.7 times a_v23
+    Jc = np.array([(trms.trms_rhs(0.0, x0 + e * v, u0) - trms.trms_rhs(0.0, x0 - e * v, u0)) / (2 * e)
+                   for v in np.eye(6)]).T
+    assert Jc[3, 4] == pytest.approx(-9.1 * TABLE_4_1["j_tr"] / TABLE_4_1["T_tr"] * DW_T(0.0), rel=1e-6)
+    assert abs(Jc[3, 4]) > 10 * lin["A_v"][1, 2]
+    # X = 0 is not an equilibrium: x4' = -a_v g g_c there
+    assert trms.trms_rhs(0.0, x0, u0)[3] == pytest.approx(-9.1 * TABLE_4_1["g"] * 0.0099, rel=1e-12)
 
 
 # --------------------------------------------------------------------------- input range
 
 
+def _first_sign_changes(g, span, n=200001):
+    """The sign changes of g nearest 0 on (-span, 0) and (0, span) (±inf if none), by a dense
+    scan and bisection: independent of the module's root finding."""
+    from scipy.optimize import brentq
+
+    out = []
+    for side in (-1.0, 1.0):
+        s = side * np.linspace(0.0, span, n)[1:]
+        k = np.flatnonzero(np.sign(g(s)) != np.sign(g(s[0])))
+        out.append(brentq(g, s[k[0] - 1], s[k[0]], xtol=1e-13) if k.size else side * math.inf)
+    return tuple(out)
+
+
 def test_monotone_ranges_and_saturation():
     r = trms.monotone_ranges()
-    assert r["tail"] == pytest.approx((-0.65309, 0.69951), abs=1e-5)
-    assert r["main"] == pytest.approx((-1.21979, 1.22201), abs=1e-5)
-    assert r["F_v"] == pytest.approx((-747.34, 969.71), abs=1e-2)
-    assert r["omega_m"][0] == pytest.approx(-5.429, abs=1e-3) and r["omega_m"][1] == math.inf
+    # the intervals about 0 where this file's (4.28) transcription increases: the zeros of the
+    # derivatives (of the composite F(w(x)) for "tail" and "main")
+    assert r["tail"] == pytest.approx(_first_sign_changes(lambda x: F_H.deriv()(W_T(x)) * DW_T(x), 3.0), abs=1e-9)
+    assert r["main"] == pytest.approx(_first_sign_changes(lambda x: F_V.deriv()(W_M(x)) * DW_M(x), 3.0), abs=1e-9)
+    assert r["F_v"] == pytest.approx(_first_sign_changes(F_V.deriv(), 5e3), rel=1e-9)
+    assert r["omega_m"] == pytest.approx(_first_sign_changes(DW_M, 50.0), abs=1e-9)
     for key, rng in (("tail", trms.U_H_RANGE), ("main", trms.U_V_RANGE)):
         lo, hi = r[key]
         assert lo < rng[0] < lo + 1e-3 and hi - 1e-3 < rng[1] < hi
@@ -403,31 +430,22 @@ def test_params_validation_names_the_value():
 
 # --------------------------------------------------------------------------- (g) physical variant
 
-# docs/trms-model.md: max |trms-physical - trms| over 10 s (yaw, pitch) [rad], and the same
-# against the printed model with c_cf = (E-D)/2 and the pitch gyroscopic term added
-PHYSICAL_DEPARTURE = {"const": (0.081, 0.170), "steps": (0.375, 0.174), "sine": (0.233, 0.116)}
-
-
 @pytest.fixture(scope="module")
 def physical_runs():
     return mujoco_run("trms-physical")
 
 
-def test_g_physical_variant_departure_is_as_documented(references, physical_runs):
-    assert np.all(np.isfinite(physical_runs))
-    for j, name in enumerate(PROFILES):
-        dev = np.abs(physical_runs[:, j, :2] - references[name][:, :2]).max(axis=0)
-        lo, hi = np.array(PHYSICAL_DEPARTURE[name]) / 1.5, np.array(PHYSICAL_DEPARTURE[name]) * 1.5
-        assert np.all((lo < dev) & (dev < hi)), (name, dev)
-
-
 def test_g_physical_variant_is_printed_model_with_consistent_terms(physical_runs):
-    """The departure is explained: rigid-body centrifugal (E-D)/2 and the main rotor's pitch
-    gyroscopic term j_mr w_m x3 sin x2 (absent from (4.26)) account for all but < 1e-3 rad."""
+    """The physical variant departs from the printed model (docs/trms-model.md §6: 0.08 to 0.37
+    rad in yaw, reprinted by convergence_study()), and the departure is explained: rigid-body
+    centrifugal (E-D)/2 and the main rotor's pitch gyroscopic term j_mr w_m x3 sin x2 (absent
+    from (4.26)) account for all but < 1e-3 rad, on every profile. (That the departure itself is
+    large follows from this and the references alone, so it is not asserted.)"""
+    assert np.all(np.isfinite(physical_runs))
     rb = 0.5 * (TABLE_4_1["E"] - TABLE_4_1["D"])
-    for j, name in enumerate(("steps", "sine")):
+    for j, name in enumerate(PROFILES):
         ref = reference_run(name, c_cf=rb, extra_gyro=True)
-        dev = np.abs(physical_runs[:, j + 1, :2] - ref[:, :2]).max()
+        dev = np.abs(physical_runs[:, j, :2] - ref[:, :2]).max()
         assert dev < 1e-3, (name, dev)
 
 

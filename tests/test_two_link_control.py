@@ -16,13 +16,13 @@ import numpy as np
 import pytest
 
 import mjsmc
-from mjsmc.scenarios import TWO_LINK
+from mjsmc.scenarios.two_link import DATA as TWO_LINK
 
 
 def _derived_error_bound(result) -> float:
     d = result.data
     h = 1.0 / d["loop"]["control_rate"]
-    c = d["controllers"]["atsm"]["c"]
+    c = d["controller"]["c"]
     J_min = min(d["plant"]["J1"], d["plant"]["J2"])
     dist = d["disturbance"]
     # max ‖τ̇_d‖: every term at its peak, per joint (amplitude × ω)
@@ -37,7 +37,7 @@ def _derived_error_bound(result) -> float:
 
 def _transient_end(result) -> float:
     """Finite reaching time of the NTSM (5.18), corrected: t_f = p/(p-q) β^{q/p} |s0|^{1-q/p}, plus 1 s margin."""
-    g = result.data["controllers"]["atsm"]
+    g = result.data["controller"]
     s0 = np.max(np.abs(result.trace["ctrl/s"][0, 0]))
     t_f = g["p"] / (g["p"] - g["q"]) * g["beta"] ** (g["q"] / g["p"]) * s0 ** (1 - g["q"] / g["p"])
     return t_f + 1.0
@@ -59,12 +59,12 @@ def _check_tracking(res) -> None:
 
 def joint_velocity(res) -> np.ndarray:
     """Joint velocity from the trace: ė + q̇_d (the reference's derivative is analytic)."""
-    from mjsmc.scenarios import exp_sum_reference
+    from mjsmc.scenarios.two_link import exp_sum_reference
 
     ref = exp_sum_reference(res.data["reference"])
     qd_dot = np.stack([ref(t, order=1)[1] for t in res.trace.t])
     s = res.trace["ctrl/s"][:, 0]
-    c = res.data["controllers"]["atsm"]["c"]
+    c = res.data["controller"]["c"]
     edot = s - c * res.trace["e"][:, 0]
     return edot + qd_dot
 
@@ -87,7 +87,10 @@ def test_baselines_also_track_so_the_comparison_is_fair(thesis_runs):
     for c in ("feng", "defoort"):
         res = thesis_runs[c]
         after = res.trace.t >= 3.0
-        assert np.max(np.abs(res.trace["e"][after, 0])) < 0.01, c   # 0.6°: both converge, not just bounded
+        # the scenario's stated tracking bound (metrics.success_bound, 0.01 rad = 0.6°, the bound the
+        # sweeps count a run as tracking by): both converge, not just bounded
+        bound = res.data["metrics"]["success_bound"]
+        assert np.max(np.abs(res.trace["e"][after, 0])) < bound, c
 
 
 def test_same_scenario_gives_bit_identical_traces():

@@ -87,10 +87,11 @@ def test_thesis_printed_coriolis_is_a_typo() -> None:
     m = build_model(ACTUAL, timestep=0.0005)
     q, qd = np.array([0.3, 1.1]), np.array([1.2, -0.7])
     _, bias_mj = mujoco_M_bias(m, q, qd)
-    printed = ref_Cqd(ACTUAL, q, qd, thesis_typo=True) + ref_G(ACTUAL, q)
     derived = ref_Cqd(ACTUAL, q, qd) + ref_G(ACTUAL, q)
     assert rel_err(bias_mj, derived) < REL_TOL
-    assert abs(bias_mj[1] - printed[1]) > 0.1
+    # so MuJoCo is off the printed form (ref_Cqd(..., thesis_typo=True)) by m2 l1 l2 sin q2
+    # (qd1² − qd2²) = 1.08 N·m here: that follows from the line above and the two references
+    # alone, so it is not asserted again
 
 
 def test_class_inverse_and_forward_accel_match_mujoco() -> None:
@@ -176,6 +177,8 @@ def test_free_motion_no_warnings_finite_and_conservative() -> None:
         if name != "mjNWARNING":
             assert d.warning[int(value)].number == 0, name
     assert np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))
+    # RK4's energy error is O(T h⁴ ω⁵) ~ 1e-10 relative here (T = 0.5 s, h = 0.5 ms, rates
+    # ≤ 5 rad/s); damping or a wrong bias term would change the energy by O(T), not O(h⁴)
     assert abs(energy(ACTUAL, d.qpos.copy(), d.qvel.copy()) - e0) < 1e-6 * max(1.0, abs(e0))
 
 

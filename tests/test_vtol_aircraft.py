@@ -10,13 +10,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from controllers.adaptive_pi_surface import (
+from mjsmc.controllers.adaptive_pi_surface import (
     AdaptivePISurfaceSMC,
     AdaptiveSurface,
     WenChengSMC,
     place_K,
 )
-from mjsmc.loop import LoopConfig, run_loop
+from mjsmc.loop import LoopConfig, simulate
 from mjsmc.metrics import tv
 from mjsmc.plants import vtol_aircraft as vtol
 from mjsmc.signals import ConstantReference
@@ -31,16 +31,25 @@ BAND_PI, BAND_WC = 0.1, 1.0    # ‖x‖ bands (mixed units: knots, deg/s, deg)
 REACH = 0.05                   # ‖l‖ (proposed) / ‖σ‖ (Wen & Cheng) below which the manifold is reached
 
 
+MODEL = {"A": vtol.A, "B": vtol.B, "Wg": vtol.WG}   # the controllers' nominal model: (4.130) without ξ, p
+
+
+def make(ctrl_cls, **kw):
+    """A controller on the nominal model; the proposed law with the poles of section 4.4.4."""
+    poles = {"poles": vtol.POLES} if ctrl_cls is AdaptivePISurfaceSMC and "K" not in kw else {}
+    return ctrl_cls(DT, **{**MODEL, **poles, **kw})
+
+
 def run(ctrl_cls, x0, duration, **kw):
     x0 = np.atleast_2d(np.asarray(x0, dtype=float))
     plant = StateSpacePlant(vtol.dynamics, x0, 2, vtol.VTOLParams(), DT)
-    return run_loop(plant, ctrl_cls(DT, **kw), REF, LoopConfig(control_rate=RATE, duration=duration))
+    return simulate(plant, make(ctrl_cls, **kw), REF, LoopConfig(control_rate=RATE, duration=duration))
 
 
 def slowest_pi_sliding(phi_max: float, rho: float = 0.1971) -> float:
     """max Re eig(A + BK − B N(φ̂2) W_g A) over φ̂2 ∈ [0, phi_max]: on σ' ≡ 0 the nominal closed loop is
     ẋ = (A + BK − B N W_g A) x (from σ̇' = 0 solved for the input, see docs/vtol-aircraft.md §4)."""
-    g, K = AdaptiveSurface(rho=rho), place_K()
+    g, K = AdaptiveSurface(vtol.A, vtol.B, vtol.WG, rho=rho), place_K(vtol.A, vtol.B, vtol.POLES)
     worst = -np.inf
     for phi in np.linspace(0.0, phi_max, 41):
         N = g.N(np.array([phi]))[0]
@@ -73,7 +82,7 @@ def convergence_wc(trace, band: float, rho: float = 1.0):
     t, nx = trace.t, np.linalg.norm(trace["q"][:, 0], axis=1)
     ns = np.linalg.norm(trace["ctrl/sigma"][:, 0], axis=1)
     nz = np.linalg.norm(trace["ctrl/z"][:, 0], axis=1)
-    g = AdaptiveSurface(rho=rho)
+    g = AdaptiveSurface(vtol.A, vtol.B, vtol.WG, rho=rho)
     phis = trace["ctrl/phi2_hat"][:, 0, 0]
     w = max(np.linalg.norm(g.Wgp - vtol.B @ g.N(np.array([ph]))[0], 2)
             for ph in np.linspace(phis.min(), phis.max(), 41))
@@ -105,7 +114,7 @@ def test_wg_b_printed_misprint_and_corrected():
 
 
 def test_surface_geometry():
-    g = AdaptiveSurface()
+    g = AdaptiveSurface(vtol.A, vtol.B, vtol.WG)
     np.testing.assert_allclose(g.Bp @ vtol.B, np.eye(2), atol=1e-13)
     N = g.N(np.array([0.3]))[0]
     s = g.Bp + N @ g.Wg
@@ -117,7 +126,7 @@ def test_surface_geometry():
 
 
 def test_K_places_the_eigenvalues():
-    K = place_K()
+    K = place_K(vtol.A, vtol.B, vtol.POLES)
     eig = np.sort(np.linalg.eigvals(vtol.A + vtol.B @ K).real)
     np.testing.assert_allclose(eig, np.sort(vtol.POLES), rtol=1e-9)
     assert np.max(np.abs(np.linalg.eigvals(vtol.A + vtol.B @ K).imag)) < 1e-9

@@ -24,7 +24,7 @@ import pytest
 from scipy import signal
 
 import mjsmc
-from controllers.observers import LinearESO
+from mjsmc.controllers.observers import LinearESO
 from mjsmc import metrics
 from mjsmc.plants import vtol
 

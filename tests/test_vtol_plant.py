@@ -88,12 +88,12 @@ def test_thesis_gain_check():
 
 
 def _run(plant, u, T):
-    n = int(round(T / (plant.dt * plant.substeps)))
+    n = int(round(T / (plant.control_period)))
     out = [plant.measure(0.0)]
     for i in range(n):
         plant.apply(np.full((plant.n_batch, 1), u))
-        plant.advance(i * plant.dt * plant.substeps, None)
-        out.append(plant.measure((i + 1) * plant.dt * plant.substeps))
+        plant.advance(i * plant.control_period, None)
+        out.append(plant.measure((i + 1) * plant.control_period))
     return out
 
 
@@ -107,7 +107,7 @@ def test_vtol_step_response_vs_4140():
     u, T = 0.01, 5.0
     plant = vtol.make_plant(x0=(0.0, 0.0), substeps=10)
     out = _run(plant, u, T)
-    ts = np.arange(len(out)) * plant.dt * plant.substeps
+    ts = np.arange(len(out)) * plant.control_period
     q = np.array([o["q"][0, 0] for o in out])
     qd = np.array([o["qdot"][0, 0] for o in out])
 
@@ -128,7 +128,7 @@ def test_physical_step_response_vs_A1():
     t, u, T = TABLE, 0.5, 3.0
     plant = vtol.make_plant(x0=(0.0, 0.0), variant="vtol-physical")
     out = _run(plant, u, T)
-    ts = np.arange(len(out)) * plant.dt * plant.substeps
+    ts = np.arange(len(out)) * plant.control_period
     i_eq = G * M_MOMENT / t["k_t"]
 
     def rhs(_, x):

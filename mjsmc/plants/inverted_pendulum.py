@@ -12,6 +12,11 @@ away from the force direction) obeys the standard form of (3.27):
 stated, added to x2': the plant applies the generalised force f = [0, Delta / (M^-1)_pp]
 (zero on the cart, M the cart-pole's mass matrix), which changes the pole's acceleration by
 exactly Delta. The cart's position and speed are simulated but not part of (3.27).
+
+Equations (one per line)
+------------------------
+(3.27)  ẋ1 = x2, ẋ2 = f(x) + g(x)u + Δ, y = x1: :func:`pendulum_rhs`, :func:`drift_and_gain`,
+        Δ :func:`perturbation`; the MuJoCo cart-pole (:func:`build_model`, ``_Perturbation``)
 """
 
 from __future__ import annotations

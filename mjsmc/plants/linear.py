@@ -1,6 +1,14 @@
 """Shared pieces of the linear state-space plants (Chapters 3 and 6): batch-size independent
 row products, per-member parameter columns, finite-field validation and the matched form
-ẋ = A x + B (u + f_m)."""
+ẋ = A x + B (u + f_m).
+
+Equations (one per line)
+------------------------
+(6.3)   ẋ = A x + B(u + f_m(x, t)): :func:`matched_linear` (process delay, ship roll)
+(6.45)  ẋ = A x + B(u + f_m(x, t)) of section 6.3: :func:`matched_linear`
+(6.77)  ẋ = A x + B u + B f_m(x, t) (SISO example): :func:`matched_linear`
+(6.90)  ẋ = A x + B(u + f_m(x, t)) (MIMO example): :func:`matched_linear`
+"""
 
 from __future__ import annotations
 
@@ -9,12 +17,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from mjsmc.plants.validation import check_value
-
-
-def rows_times(X: np.ndarray, M: np.ndarray) -> np.ndarray:
-    """Row-wise X @ Mᵀ as an element-wise sum: unlike BLAS its rounding does not depend on the
-    batch size, so a batch member equals its single run bit for bit."""
-    return np.sum(X[:, None, :] * M[None, :, :], axis=-1)
+from mjsmc.rowops import rows_times
 
 
 def column(v) -> np.ndarray:

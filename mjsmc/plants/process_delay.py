@@ -7,6 +7,13 @@ rational approximation it is a third-order plant.  Everything below is as printe
 (6.30)  G(s) ≈ 0.05 / ((1 + 0.5 s)(1 + 0.1 s)(1 + s))
 (6.31)  A = [[0, 1, 0], [0, 0, 1], [-20, -32, -13]],  B = [0, 0, 1]ᵀ,  C1 = [1, 0, 0]
 (6.3)   ẋ = A x + B (u + f_m(x, t)),  y1 = C1 x,  with  f_m(x, t) = 0.5 sin(10 t)  (6.31 text)
+(6.2)   Brunovsky form ẋ_i = x_{i+1}, ẋ_n = Σ a_ni x_i + B_n(u + f_m): :func:`realisation` builds it
+(6.32)  a11 = [[0, 1], [0, 0]], a12 = [0, 1]ᵀ, a21 = [-20, -32], a22 = -13, B2 = 1: the blocks of
+        :data:`A`, not stored here (controllers.nonlinear_surface.design slices a11, a12)
+
+Where: (6.29) :func:`transfer_function_629`; (6.30) :func:`transfer_function_630` with
+:func:`pade_delay`; (6.31) :data:`A`, :data:`B`, :data:`C` (= :data:`A_PRINTED` …), f_m
+:func:`matched_uncertainty`; (6.3) :func:`dynamics`, :func:`output`.
 
 **The "Padé approximation" of (6.30)** is e^{-θs} ≈ 1/(1 + θs): the [0/1] Padé approximant of
 e^{-θs} (numerator order 0, denominator order 1), not the more common [1/1] approximant
@@ -35,9 +42,9 @@ from scipy.interpolate import pade
 from mjsmc.plants.linear import (
     SinusoidParams,
     matched_linear,
-    rows_times,
     sinusoid_in_time,
 )
+from mjsmc.rowops import rows_times
 from mjsmc.plants.validation import check_value
 
 GAIN = 0.05                 # (6.29) numerator

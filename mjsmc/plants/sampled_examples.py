@@ -9,6 +9,8 @@ SISO, section 6.3.4.1 (from [119]):
 (6.77)  ẋ = A x + B u + B f_m(x, t),  y = C x
 (6.78)  A = [[10, 15, 13], [-20, -10, 17], [0, 15, 15]],  B = [0, -3, 5]ᵀ,  C = [1, 0, 0]
         f_m = 0.3 sin(2π t),  x(0) = [-1, 1, 1]ᵀ,  τ = 0.01 s
+(6.79)  x(k+1) = φ_τ x(k) + Γ_τ u(k) + Γ_τ d(k),  y(k) = C x(k): the ZOH model (6.49) of (6.77),
+        :func:`discretise` (mjsmc.sampled_data) of :data:`SISO_A`, :data:`SISO_B`
 (6.80)  printed φ_τ = [[1.0890, 0.1604, 0.1606], [-0.2002, -0.9022, 0.1609], [-0.0158, 0.1541, 1.1748]],
         Γ_τ = [0.0014, -0.0244, 0.0519]ᵀ
 (6.81)  d(k) = 0.3 sin(0.02π k) + 0.009 cos(0.02π k)
@@ -32,6 +34,14 @@ No output matrix and no discretised φ_τ, Γ_τ are printed for the MIMO plant.
 function Υ(r, y) = −57.3871 e^{−8 y²} (6.92) needs a scalar y and Fig. 6.16 plots x1, so
 :data:`MIMO_C` = [1, 0, 0] is an assumption, not a transcription.
 
+Where, and the section 6.3 equations the module evaluates:
+(6.47)  φ_τ = e^{Aτ}, Γ_τ = ∫_0^τ e^{At}B dt: :func:`discretise`, compared in :func:`compare_with_printed`
+(6.48)  d(k) = f_m(kτ) + ½τ ḟ_m(kτ): :func:`discrete_disturbance`
+(6.49)  x(k+1) = φ_τ x(k) + Γ_τ u(k) + Γ_τ d(k): the model :func:`discretise` gives (φ_τ, Γ_τ)
+SISO: (6.77)-(6.78) :func:`siso_dynamics`, :func:`siso_output`, :data:`SISO_A` …; (6.80)
+:data:`PHI_PRINTED`, :data:`GAMMA_PRINTED`; (6.81) :func:`discrete_disturbance_printed`.
+MIMO: (6.90)-(6.91) :func:`mimo_dynamics`, :func:`mimo_uncertainty`, :data:`MIMO_A`, :data:`MIMO_B`.
+
 Units: t [s], τ [s]; states and inputs are dimensionless in the source.
 See docs/chapter6-plants.md.
 """
@@ -42,17 +52,16 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import cont2discrete
 
 from mjsmc.errors import ConfigError
 from mjsmc.plants.linear import (
     SinusoidParams,
     column,
     matched_linear,
-    rows_times,
     sinusoid_in_time,
 )
-from mjsmc.plants.validation import check_value
+from mjsmc.rowops import rows_times
+from mjsmc.sampled_data import discretise
 
 # --- SISO (6.77)-(6.81) ---------------------------------------------------------------------
 SISO_A = np.array([[10.0, 15.0, 13.0], [-20.0, -10.0, 17.0], [0.0, 15.0, 15.0]])  # (6.78)
@@ -72,18 +81,6 @@ MIMO_B = np.array([[1.0, -2.0], [-3.0, 4.0], [5.0, 6.0]])                       
 MIMO_C = np.array([[1.0, 0.0, 0.0]])   # NOT printed: assumed y = x1 (see docstring)
 MIMO_X0 = (1.0, 1.0, -1.0)
 MIMO_TAU = 0.001                                                                  # [s]
-
-
-def discretise(A: np.ndarray, B: np.ndarray, tau: float) -> tuple[np.ndarray, np.ndarray]:
-    """Zero-order-hold (φ_τ, Γ_τ) of ẋ = A x + B u for the sampling time τ [s] (6.49)."""
-    check_value("tau", tau, "positive")
-    A = np.asarray(A, dtype=float)
-    B = np.asarray(B, dtype=float)
-    if A.ndim != 2 or A.shape[0] != A.shape[1] or B.ndim != 2 or B.shape[0] != A.shape[0]:
-        raise ConfigError(f"discretise needs A (n, n) and B (n, m), got {A.shape} and {B.shape}")
-    n, m = B.shape
-    phi, gamma, *_ = cont2discrete((A, B, np.eye(n), np.zeros((n, m))), float(tau), method="zoh")
-    return np.asarray(phi), np.asarray(gamma)
 
 
 def compare_with_printed(tau: float = SISO_TAU) -> dict[str, np.ndarray]:

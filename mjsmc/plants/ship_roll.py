@@ -5,6 +5,8 @@
 (6.3)   ẋ = A x + B (u + f_m(x, t)),  y1 = C1 x,  f_m(x, t) = sin(10 t)   (text after 6.39)
         x(0) = [0.1, 0, 0]ᵀ   (section 6.2.4, citing [6])
 
+Where: (6.38) :data:`A`, :data:`B`; (6.39) :data:`C`, :func:`output`; (6.3) :func:`dynamics`.
+
 A is in phase-variable form, so the plant is y/u = 1/(s³ + 1.7 s² + 2.7 s + 2) (no transfer
 function is printed; :func:`transfer_function` gives the one the printed A, B, C1 imply).  Its
 poles are −1 and −0.35 ± 1.370j: (s + 1)(s² + 0.7 s + 2), all stable.
@@ -22,9 +24,9 @@ import numpy as np
 from mjsmc.plants.linear import (
     SinusoidParams,
     matched_linear,
-    rows_times,
     sinusoid_in_time,
 )
+from mjsmc.rowops import rows_times
 
 A = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-2.0, -2.7, -1.7]])   # (6.38)
 B = np.array([[0.0], [0.0], [1.0]])                                    # (6.38)

@@ -45,6 +45,20 @@ Variant ``"trms-physical"`` (``models/trms_physical.xml``) adds spinning rotor b
 along the rotor axes with inertias j_mr, j_tr, speed-controlled to w_m(x6), w_t(x5) by an
 explicit motor torque) so that the gyroscopic and reaction couplings come from the rigid-body
 physics; its thrusts are F_v, F_h of the measured rotor speeds.
+
+Equations (one per line)
+------------------------
+(4.26)  ẋ1 … ẋ6 of the TRMS: :func:`trms_rhs` / ``_terms`` (and the MJCF + :func:`explicit_forces`)
+(4.27)  di_v/dt = (u_v − i_v)/T_mr, di_h/dt = (u_h − i_h)/T_tr: ``xdot[:, 4]``, ``xdot[:, 5]`` in
+        ``_terms``; in MuJoCo the ``filter`` actuators with time constants T_tr, T_mr
+(4.28)  ω_m(x6), ω_t(x5), F_v(ω_m), F_h(ω_t) fits: :func:`omega_m`, :func:`omega_t`, :func:`F_v`,
+        :func:`F_h` (``OMEGA_M_COEFFS`` … ``F_H_COEFFS``; ``_horner2`` in ``_terms``)
+(4.29)  Ẋ = f(X, u_h, u_v): :func:`trms_rhs`
+(4.31)  Ā_h = ∂(f1, f3, f5)/∂(x1, x3, x5) at X = 0: ``A_h`` of :func:`linearization`
+(4.32)  B̄_hᵀ = [0, 0, 1/T_tr]: ``B_h`` of :func:`linearization`
+(4.33)  B̄_vᵀ = [0, 0, 1/T_mr]: ``B_v`` of :func:`linearization`
+(4.34)  Ā_v = ∂(f2, f4, f6)/∂(x2, x4, x6) at X = 0: ``A_v`` of :func:`linearization`;
+        the printed 301.88, 0.153, 1114.65: :func:`printed_linearization`
 """
 
 from __future__ import annotations

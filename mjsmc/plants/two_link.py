@@ -15,6 +15,11 @@ inertias, modelled as joint armature.  With h = m2 l1 l2:
 Thesis typo: (5.47) prints the second entry of C q' as ``m2 l1 l2 sin(q2) q2'^2``.  The
 Lagrangian of this arm gives ``h sin q2 q1'^2`` (see ``TwoLinkDynamics.coriolis``), which is
 also what MuJoCo's ``qfrc_bias`` reports; this module implements the derived form.
+
+Equations (one per line)
+------------------------
+(5.27)  M(q)q̈ + C(q, q̇)q̇ + G(q) = τ + τ_d: the MuJoCo arm (:func:`build_model`)
+(5.47)  M(q), C(q, q̇)q̇, G(q): ``TwoLinkDynamics.M``, ``coriolis``, ``gravity`` (the MJCF matches)
 """
 
 from __future__ import annotations

@@ -23,6 +23,14 @@ Variants (derivation, numbers and the thesis's typos in docs/vtol-model.md):
   x = [theta, theta', i_m - i_eq], see :func:`physical_model`.
 
 Everything is native MuJoCo (no generalised-force callback), so ``mujoco.batch`` steps it as is.
+
+Equations (one per line)
+------------------------
+(4.139)  G(s) = 57.78/(s² + 0.576 s + 10.7): the ``vtol`` MJCF's coefficients (``B_THESIS``,
+         ``A21_THESIS``, ``A22_THESIS``, set in :func:`build_model`)
+(4.140)  ẋ = [[0, 1], [−10.7, −0.576]]x + [0, 57.78]ᵀ(u + f_m): :func:`thesis_model`; the ``vtol``
+         MJCF in the small signal (:func:`build_model`); f_m enters through B (``_input_gain``)
+(4.141)  f_m(x, t) = 0.25 sin(0.1 x1): ``VTOLPlant._uncertainty`` (``fm_amplitude``, ``fm_omega``)
 """
 
 from __future__ import annotations

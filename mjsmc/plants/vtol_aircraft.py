@@ -17,6 +17,17 @@ printed one).  With it, W_g B ≈ 2e-4, the rounding of W_g's 3-4 printed digits
 the printed W_g projected onto the left null space of B (W_g (I − B B⁺)), which changes no entry
 by more than 2.5e-5 and makes W_g B = 0 to machine precision, as (4.99)-(4.101) require.
 See docs/vtol-aircraft.md.
+
+Equations (one per line; the surface equations themselves are in controllers/adaptive_pi_surface.py)
+----------------------------------------------------------------------------------------------------
+(4.90)   ẋ = A x + B[u + ξ(t, x)] + p(t, x): :func:`dynamics`
+(4.91)   x = [x1 … x4]ᵀ, u = [u1, u2]ᵀ: the (N, 4) state and (N, 2) input of :func:`dynamics`
+(4.98)   B⁺ = (BᵀB)⁻¹Bᵀ: :data:`B_PINV`
+(4.99)   [z; σ] = [W_g; s(t)]x needs W_g B = 0: :data:`WG` makes it exact (computed in the controller)
+(4.100)  M(t)⁻¹ = [W(t) B], W(t) = W_g⁺ − BN(t): needs W_g B = 0 (:data:`WG`); the controller forms W_g⁺
+(4.101)  x = W(t)z + Bσ: needs W_g B = 0 (:data:`WG`); used in the controller
+(4.130)  A, B and ξ(t, x), p(t, x): :data:`A`, :data:`B` (B11 corrected), :func:`xi`, :func:`p`
+(4.131)  the printed W_g: :data:`WG_PRINTED`; :data:`WG` its projection with W_g B = 0
 """
 
 from __future__ import annotations
@@ -27,6 +38,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from mjsmc.errors import ConfigError
+from mjsmc.rowops import rows_times as _rows_times
 
 A = np.array([
     [-0.0366, 0.0271, 0.0188, -0.4555],
@@ -76,11 +88,6 @@ def p(t: float, x: np.ndarray) -> np.ndarray:
         -2.0 * x1 - 0.3 * x2,
         (0.2 * x1 + 0.4 * x4) * np.sin(0.4 * x3),
     ], axis=1)
-
-
-def _rows_times(X: np.ndarray, M: np.ndarray) -> np.ndarray:
-    """Row-wise X @ Mᵀ as an element-wise sum (batch-size independent rounding)."""
-    return np.sum(X[:, None, :] * M[None, :, :], axis=-1)
 
 
 def dynamics(t: float, x: np.ndarray, u: np.ndarray, params: VTOLParams = VTOLParams()) -> np.ndarray:

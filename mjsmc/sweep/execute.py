@@ -78,25 +78,6 @@ def plan_units(scenario: str, runs: Sequence[RunSpec], batch_size: int = 64, wor
     return units
 
 
-def _step_metrics(t: np.ndarray, y: np.ndarray, q_d: np.ndarray, band: float) -> dict[str, list]:
-    """Settling time (into ``band``·|e(0)|) and overshoot [%] per channel, for a constant
-    reference; the metrics a set-point scenario defines."""
-    from mjsmc import metrics as mx
-
-    settle, over = [], []
-    for j in range(y.shape[1]):
-        y0, yr = float(y[0, j]), float(q_d[-1, j])
-        if y0 == yr:
-            settle.append(None)
-            over.append(None)
-            continue
-        st = mx.settling_time(t, y[:, j], yr, band, y0)
-        settle.append(None if not np.isfinite(st) else float(st))
-        ov = mx.overshoot_pct(t, y[:, j], y0, yr)
-        over.append(None if not np.isfinite(ov) else float(ov))
-    return {"settling_time": settle, "overshoot_pct": over}
-
-
 def _clean(v: Any) -> Any:
     """JSON-safe: NaN/inf -> None, arrays -> lists."""
     if isinstance(v, (list, tuple, np.ndarray)):
@@ -120,17 +101,14 @@ def run_unit(unit: WorkUnit, threads: int = 0) -> list[dict[str, Any]]:
 
 
 def _run_unit(unit: WorkUnit) -> list[dict[str, Any]]:
-    from mjsmc.api import _loop_config, compute_metrics, scenario_data
+    from mjsmc import metrics as mx
     from mjsmc.loop import run_loop
     from mjsmc.scenarios import get_scenario
 
-    scn = get_scenario(unit.scenario)
-    common = _thaw(unit.common)
-    datas = [scenario_data(scn, unit.controller, {**common, **_thaw(m)}) for _, m in unit.members]
-    built = scn.builder(datas, unit.controller, dict(datas[0]["controllers"][unit.controller]))
-    cfg = replace(_loop_config(built.loop), on_divergence="mask")
-    trace = run_loop(built.plant, built.controller, built.reference, cfg, built.disturbance, None,
-                     built.input_disturbance)
+    setup = get_scenario(unit.scenario).setup([_thaw(m) for _, m in unit.members], unit.controller,
+                                              _thaw(unit.common))
+    setup = replace(setup, loop=replace(setup.loop, on_divergence="mask"))
+    trace = run_loop(setup)
     div_at = trace.meta["diverged_at"]
     reasons = trace.meta["diverged_reason"]
     q_d = trace["q_d"][:, 0]
@@ -142,14 +120,14 @@ def _run_unit(unit: WorkUnit) -> list[dict[str, Any]]:
         metrics = None
         if not diverged:
             tr = trace.member(i)
-            m = {k: _clean(v[0]) for k, v in compute_metrics(tr, built.metrics).items()}
+            m = {k: _clean(v[0]) for k, v in mx.run_metrics(tr, setup.metrics).items()}
             if constant_ref:
-                m.update(_step_metrics(tr.t, tr["q"][:, 0], tr["q_d"][:, 0], built.metrics.get("band", 0.02)))
+                m.update(mx.set_point_indices(tr.t, tr["q"][:, 0], tr["q_d"][:, 0], setup.metrics.band))
             metrics = m
         rows.append({"run_key": key, "metrics": metrics, "diverged": diverged,
                      "diverged_at": float(div_at[i]) if diverged else None,
                      "diverged_reason": reasons.get(i), "wall_s": wall,
-                     "noise_seed": int(datas[i]["loop"]["noise_seed"])})
+                     "noise_seed": int(setup.data[i]["loop"]["noise_seed"])})
     return rows
 
 

@@ -192,11 +192,10 @@ def make_spec(scenario: str, controllers: list[str] | tuple[str, ...], *, base: 
               samples: int | None = None, seed: int = 0) -> SweepSpec:
     """Build and validate a :class:`SweepSpec` (axes as CLI strings or parsed); every key is
     checked against the scenario, so a bad specification fails before any run starts."""
-    from mjsmc.api import scenario_data
-    from mjsmc.scenarios import get_scenario, resolve_controller
+    from mjsmc.scenarios import get_scenario
 
     scn = get_scenario(scenario)
-    ctrls = tuple(resolve_controller(scn, c) for c in (controllers or [None]))
+    ctrls = tuple(scn.resolve_controller(c) for c in (controllers or [None]))
     if len(set(ctrls)) != len(ctrls):
         raise ConfigError(f"--controller repeats a name: {', '.join(ctrls)}")
     g = tuple(a if isinstance(a, GridAxis) else parse_grid(a) for a in grid)
@@ -221,10 +220,12 @@ def make_spec(scenario: str, controllers: list[str] | tuple[str, ...], *, base: 
         if k.startswith("controller.") and len(ctrls) > 1:
             raise ConfigError(f"{k!r} sets a gain of one controller; sweep one controller at a time for it")
     spec = SweepSpec(scn.name, ctrls, dict(base or {}), g, r, int(samples or 0), int(seed))
-    # validate: the base and the first and last value of every axis apply to every controller
+    # validate exactly as a run does, before any run starts: the case is built (Scenario.setup,
+    # every key and value checked) for the base and the first and last value of every axis, with
+    # every controller
     probes = [{}] + [{a.key: v} for a in g for v in (a.values[0], a.values[-1])] + \
              [{p: v} for pt in spec.points()[:1] for p, v in pt.items()]
     for c in ctrls:
         for probe in probes:
-            scenario_data(scn, c, {**spec.base, **probe})
+            scn.setup(None, c, {**spec.base, **probe})
     return spec

@@ -1,0 +1,214 @@
+"""What a scenario is, and the one way a case is built from it: :meth:`Scenario.setup`.
+
+A scenario is data (a plain nested dict: ``plant``, ``nominal``, ``initial``, ``reference``,
+``disturbance``, ``loop``, ``metrics``, ``controllers``) plus three factories, in dm_control's
+shape (one MJCF or plant function, one short module, a registry):
+
+- ``plant(members, loop)`` builds the *actual* plant; each member is ``{"plant": ..., "initial": ...}``
+  and nothing else, so a plant never sees a controller's settings;
+- ``controller(name, gains, nominal, loop)`` builds the controller from its gains and the
+  *nominal* model only: its signature cannot receive ``plant.*``, which is what makes a mismatch
+  experiment honest;
+- ``signals(data)`` builds the reference and the disturbances from ``reference`` and
+  ``disturbance``.
+
+``--set`` keys address the data as the user types them: ``plant.m2``, ``nominal.m2``,
+``controller.K`` (the gains of the controller being run), ``initial.q``, ``disturbance.scale``,
+``loop.control_rate``. Every value is checked by :meth:`Scenario.setup` before anything runs.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from mjsmc.errors import ConfigError
+from mjsmc.loop import LoopConfig
+from mjsmc.metrics import MetricSpec
+from mjsmc.overrides import apply_overrides
+
+MEMBER_PREFIXES = ("plant.", "initial.")
+"""The keys batch members may differ in: the actual plant and its initial state."""
+
+SECTIONS = ("plant", "nominal", "initial", "reference", "disturbance", "loop", "metrics", "controllers")
+
+
+@dataclass(frozen=True)
+class Signals:
+    """The case's exogenous signals.
+
+    reference: t [s] -> (r, ṙ, r̈, …) per channel; disturbance: times (k,) -> generalised
+    forces (k, nv) on the plant's joints, re-evaluated at every physics substep (None: none);
+    input_disturbance: t -> (nu,) added to the applied command and held with it (None: none).
+    """
+
+    reference: Callable
+    disturbance: Callable | None = None
+    input_disturbance: Callable | None = None
+
+
+@dataclass(frozen=True)
+class Setup:
+    """Everything one run (or one batch of runs) needs, built by :meth:`Scenario.setup`.
+
+    ``data`` holds each member's resolved scenario data, with the running controller's gains
+    under ``"controller"``."""
+
+    scenario: str
+    controller_name: str
+    plant: Any
+    controller: Any
+    loop: LoopConfig
+    metrics: MetricSpec
+    signals: Signals
+    channels: tuple[str, ...]
+    views: Mapping[str, list[str]]
+    data: tuple[dict, ...]
+
+    def __post_init__(self) -> None:
+        h = self.loop.control_period
+        for who, period in (("plant", getattr(self.plant, "control_period", h)),
+                            ("controller", getattr(self.controller, "dt", h))):
+            if not math.isclose(period, h, rel_tol=1e-12):
+                raise ConfigError(f"the {who}'s control period {period!r} s differs from the loop's {h!r} s")
+
+    @property
+    def n_members(self) -> int:
+        return len(self.data)
+
+
+PlantFactory = Callable[[list[dict], LoopConfig], Any]
+ControllerFactory = Callable[[str, dict, dict, LoopConfig], Any]
+SignalsFactory = Callable[[dict], Signals]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A named thesis case: its data and the factories that build it.
+
+    The controllers a scenario offers are the keys of ``data["controllers"]``; the first is the
+    default (the thesis's proposed controller)."""
+
+    name: str
+    section: str
+    description: str
+    data: dict
+    plant: PlantFactory
+    controller: ControllerFactory
+    signals: SignalsFactory
+    channels: tuple[str, ...]
+    views: Mapping[str, list[str]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        missing = [s for s in SECTIONS if s not in self.data]
+        if missing or not self.data["controllers"]:
+            raise ValueError(f"scenario {self.name!r}: data lacks {missing or ['controllers']}")
+
+    @property
+    def controllers(self) -> tuple[str, ...]:
+        return tuple(self.data["controllers"])
+
+    @property
+    def default_controller(self) -> str:
+        return self.controllers[0]
+
+    def resolve_controller(self, controller: str | None) -> str:
+        """The controller's name (the default for None); an unknown name is a ConfigError."""
+        name = controller or self.default_controller
+        if name not in self.data["controllers"]:
+            raise ConfigError(f"unknown controller {name!r} for scenario {self.name!r}; "
+                              f"known: {', '.join(self.controllers)}")
+        return name
+
+    def data_for(self, controller: str | None, overrides: Mapping[str, Any] | None = None) -> dict:
+        """The data of one run: the running controller's gains under ``"controller"`` and the
+        overrides applied by the dotted keys the user typed (errors name those keys)."""
+        name = self.resolve_controller(controller)
+        base = {k: v for k, v in self.data.items() if k != "controllers"}
+        base["controller"] = self.data["controllers"][name]
+        return apply_overrides(base, dict(overrides or {}))
+
+    def setup(self, members: Sequence[Mapping[str, Any]] | None = None, controller: str | None = None,
+              overrides: Mapping[str, Any] | None = None) -> Setup:
+        """Build a case: N members (each its own ``plant.*`` / ``initial.*`` overrides, default one
+        member with none) stepped together with one controller; ``overrides`` apply to all.
+
+        Every value is checked here, before anything runs: unknown keys, bad shapes, loop
+        settings, plant parameters, gains and the nominal model all raise :class:`ConfigError`."""
+        name = self.resolve_controller(controller)
+        members = [dict(m) for m in (members if members else [{}])]
+        for m in members:
+            for key in m:
+                if not key.startswith(MEMBER_PREFIXES):
+                    raise ConfigError(f"batch members may differ only in plant.* and initial.*, got {key!r}")
+        common = dict(overrides or {})
+        datas = tuple(self.data_for(name, {**common, **m}) for m in members)
+        d0 = datas[0]
+        loop = LoopConfig.from_data(d0["loop"])
+        metrics = MetricSpec.from_data(d0["metrics"])
+        plant = self.plant([{"plant": d["plant"], "initial": d["initial"]} for d in datas], loop)
+        ctrl = self.controller(name, copy.deepcopy(d0["controller"]), copy.deepcopy(d0["nominal"]), loop)
+        signals = self.signals({"reference": d0["reference"], "disturbance": d0["disturbance"]})
+        return Setup(self.name, name, plant, ctrl, loop, metrics, signals, self.channels, dict(self.views), datas)
+
+
+# ------------------------------------------------------------------------------ data helpers
+
+def ideal_loop(control_rate: float, duration: float, **physics) -> dict:
+    """A scenario's ``loop`` data: rate [Hz], duration [s], physics settings (``substeps``,
+    ``integrator`` for MuJoCo plants), and every non-ideality off."""
+    return {"control_rate": control_rate, **physics, "duration": duration, "noise_pos": 0.0, "noise_vel": 0.0,
+            "noise_seed": 0, "quantization": 0.0, "delay_ticks": 0, "saturation": None}
+
+
+def vector(data: Mapping, key: str, n: int, prefix: str) -> np.ndarray:
+    """``data[key]`` as n finite numbers (a scalar is broadcast); else a ConfigError naming
+    ``prefix.key``."""
+    v = np.asarray(data[key], dtype=float).reshape(-1)
+    if v.size == 1:
+        v = np.repeat(v, n)
+    if v.shape != (n,) or not np.all(np.isfinite(v)):
+        raise ConfigError(f"{prefix}.{key} must be {n} finite numbers, got {data[key]!r}")
+    return v
+
+
+def matrix(data: Mapping, key: str, shape: tuple[int, int] | None, prefix: str) -> np.ndarray:
+    """``data[key]`` as a finite matrix (of ``shape``, if given); else a ConfigError naming it."""
+    try:
+        M = np.asarray(data[key], dtype=float)
+    except (TypeError, ValueError):
+        M = None
+    if M is None or M.ndim != 2 or (shape is not None and M.shape != shape) or not np.all(np.isfinite(M)):
+        want = f"a finite {shape[0]}x{shape[1]} matrix" if shape else "a finite matrix"
+        raise ConfigError(f"{prefix}.{key} must be {want}, got {data[key]!r}")
+    return M
+
+
+def initial_states(members: list[dict], key: str, n: int) -> np.ndarray:
+    """(N, n) initial states ``initial.<key>`` of the members."""
+    return np.stack([vector(m["initial"], key, n, "initial") for m in members])
+
+
+def params_of(cls, members: list[dict]) -> list:
+    """Each member's ``plant`` data as a validated ``cls`` (the dataclass's public fields only)."""
+    names = [f for f in cls.__dataclass_fields__ if not f.startswith("_")]
+    return [cls(**{k: m["plant"][k] for k in names if k in m["plant"]}).validate("plant") for m in members]
+
+
+def batched_params(cls, members: list[dict]):
+    """One ``cls`` whose fields are (N,) arrays of the members' validated ``plant`` data (for
+    batched state-space plants, whose ``f`` takes one parameter object)."""
+    each = [cls(**m["plant"]).validate("plant") for m in members]
+    return cls(**{f: np.array([getattr(p, f) for p in each]) for f in cls.__dataclass_fields__ if not f.startswith("_")})
+
+
+def check_gains(name: str, gains: dict, known: Sequence[str]) -> None:
+    """Every gain of the data is one the controller takes (a typo is a ConfigError, not ignored)."""
+    extra = sorted(set(gains) - set(known))
+    if extra:
+        raise ConfigError(f"unknown gain controller.{extra[0]} of {name!r}; known: {', '.join(sorted(known))}")

@@ -1,0 +1,122 @@
+"""The triple integrator (5.21) / (3.26) / (6.43) as a state-space plant: sections 5.3, 3.4.1, 6.2.5.
+
+Actual plant: ``plant.a``, ``plant.omega`` of p(x) = a sin(ω x1) (:mod:`mjsmc.plants.integrator_chains`).
+Nominal model: the pure chain, ``nominal.A``, ``nominal.B`` (ATSM, nonlinear surface) or its input
+gain ``nominal.b0`` (integral SMC).
+"""
+
+from __future__ import annotations
+
+from mjsmc.controllers import nonlinear_surface
+from mjsmc.controllers.integral import AdaptiveIntegralSMC, ChainModel, IntegralSMC
+from mjsmc.controllers.terminal import AdaptiveTSMLinear
+from mjsmc.controllers.twisting import DefoortChain
+from mjsmc.loop import LoopConfig
+from mjsmc.plants import integrator_chains as ic
+from mjsmc.scenarios.base import Scenario, Signals, batched_params, ideal_loop, initial_states, matrix
+from mjsmc.signals import ConstantReference
+from mjsmc.statespace import StateSpacePlant
+
+LINEAR_NOMINAL = {"A": ic.A.tolist(), "B": ic.B.tolist()}      # the pure chain ẋ = A x + B u
+REGULATION = {"value": [0.0, 0.0, 0.0]}
+
+# Section 5.3: the triple integrator (5.21)
+TRIPLE_INTEGRATOR = {
+    "plant": {"a": 7.0, "omega": 10.0},
+    "nominal": dict(LINEAR_NOMINAL),
+    "initial": {"x": [1.0, 0.0, -1.0]},
+    "reference": dict(REGULATION),
+    "disturbance": {"scale": 0.0},
+    "loop": ideal_loop(200.0, 10.0),
+    "metrics": {"start": 0.0, "stop": 10.0, "step": 0.05, "transient": 5.0, "success_bound": 0.01},
+    "controllers": {
+        "atsm": {"c": [3.0, 2.0, 1.0], "beta": 1.0, "p": 5, "q": 3, "K": 15.0, "gamma": [1.51, 1.71],
+                 "B0": [0.0, 0.0], "epsilon": 0.01, "derivative": "exact"},
+        "defoort": {"k": [1.0, 1.5, 1.5], "zeta": 100.0, "vartheta": 5.0},
+    },
+}
+
+# Section 3.4.1: the triple integrator (3.26) under the adaptive integral SMC
+INTEGRAL_TRIPLE = {
+    "plant": {"a": 1.0, "omega": 10.0},                   # p(x) = sin(10 x1) of (3.26)
+    "nominal": {"b0": 1.0},                               # the nominal chain: a = 0, b = b0
+    "initial": {"x": [1.0, 0.0, -1.0]},
+    "reference": dict(REGULATION),
+    "disturbance": {"scale": 0.0},
+    # 200 Hz = the thesis's fixed step 0.005 s (section 3.4: ODE5 at 0.005 s)
+    "loop": ideal_loop(200.0, 10.0),
+    # success_bound: within half the initial |x1(0)| = 1 after 5 s (the nominal chain's slowest mode decays at 0.25/s)
+    "metrics": {"start": 0.0, "stop": 10.0, "step": 0.05, "transient": 5.0, "success_bound": 0.5},
+    "controllers": {
+        # k = (1, 1.5, 1.5) of (3.9), exponents (1/2, 3/5, 3/4) by Theorem 3.1 from α3 = 3/4 (Defoort
+        # et al.'s [62] choice, notes 3-5); κ = 2 (3.17); T̂̇ = 0.8|σ|, T̂(0) = 0.5 (3.23); ε = 0.01 (not
+        # given, notes 3-7)
+        "adaptive-ism": {"k": [1.0, 1.5, 1.5], "kappa": 2.0, "nu": 0.8, "T0": 0.5, "epsilon": 0.01},
+        # Defoort et al.'s ISM (3.13), G = 1.5 > |p| = 1
+        "defoort-ism": {"k": [1.0, 1.5, 1.5], "G": 1.5},
+    },
+}
+
+# Section 6.2.5: the triple integrator (6.43), nonlinear surface vs Defoort et al.'s controller
+TRIPLE_NONLINEAR = {
+    "plant": {"a": 1.0, "omega": 10.0},                  # p(x) = sin(10 x1) of (6.43)
+    "nominal": dict(LINEAR_NOMINAL),
+    "initial": {"x": [1.0, 0.0, -1.0]},
+    "reference": dict(REGULATION),
+    "disturbance": {"scale": 0.0},
+    "loop": ideal_loop(200.0, 20.0),
+    # Table 6.3: input performance over 0..20 s sampled every 0.01 s
+    "metrics": {"start": 0.0, "stop": 20.0, "step": 0.01, "transient": 10.0, "band": 0.02, "success_bound": 0.05},
+    "controllers": {
+        # ξ = 0.3, t_s = 5 s, R = 0.1 I (P of (6.44)); Υ(y) = −60.07 exp(−10 y²); κ = 3, k1 = 5, T̂̇ = 0.1|σ|,
+        # T̂(0) = 0; ε = 0.01 (not given)
+        "nonlinear": {"xi": 0.3, "ts": 5.0, "R": 0.1, "rho": 60.07, "psi": 10.0, "kappa": 3.0, "k1": 5.0,
+                      "nu": 0.1, "T0": 0.0, "epsilon": 0.01},
+        # Defoort et al.'s third-order controller, as in section 5.3 (the same [4], [62] parameters)
+        "defoort": {"k": [1.0, 1.5, 1.5], "zeta": 100.0, "vartheta": 5.0},
+    },
+}
+
+
+def plant(members: list[dict], loop: LoopConfig) -> StateSpacePlant:
+    """The batched chain, one (a, ω) per member, integrated by solve_ivp between ticks."""
+    return StateSpacePlant(ic.dynamics, initial_states(members, "x", 3), 1, batched_params(ic.ChainParams, members),
+                           loop.control_period)
+
+
+def linear_nominal(nominal: dict, n: int = 3, m: int = 1):
+    """(A, B) of the controller's nominal model ``nominal.A``, ``nominal.B``."""
+    return matrix(nominal, "A", (n, n), "nominal"), matrix(nominal, "B", (n, m), "nominal")
+
+
+def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
+    """ATSM (5.9)-(5.20), Defoort's (5.22)-(5.26), the integral SMCs (3.13) / (3.22) or the
+    nonlinear-surface SMC (6.23) on the nominal chain."""
+    h = loop.control_period
+    if name == "atsm":
+        return AdaptiveTSMLinear(*linear_nominal(nominal), h, **gains)
+    if name == "defoort":
+        return DefoortChain(h, **gains)
+    if name == "nonlinear":
+        return nonlinear_surface.design(h, *linear_nominal(nominal), gains)
+    model = ChainModel(3, float(nominal["b0"]))
+    return (AdaptiveIntegralSMC if name == "adaptive-ism" else IntegralSMC)(h, model, **gains)
+
+
+def signals(data: dict) -> Signals:
+    return Signals(ConstantReference(tuple(data["reference"]["value"])))
+
+
+_VIEWS = {"state x": ["q"], "input u": ["u"], "s and σ": ["ctrl/s", "ctrl/sigma"]}
+_CHANNELS = ("x1", "x2", "x3")
+
+SCENARIOS = (
+    Scenario("triple-integrator", "5.3", "triple integrator (5.21) with p(x) = 7 sin(10 x1), x(0) = [1, 0, -1]",
+             TRIPLE_INTEGRATOR, plant, controller, signals, _CHANNELS, {**_VIEWS, "adaptive gains B̂": ["ctrl/B_hat"]}),
+    Scenario("integral-triple", "3.4.1", "triple integrator (3.26) with p(x) = sin(10 x1), x(0) = [1, 0, -1]: "
+             "adaptive integral SMC (3.22) vs Defoort's ISM (3.13)",
+             INTEGRAL_TRIPLE, plant, controller, signals, _CHANNELS, {**_VIEWS, "adaptive gain T̂": ["ctrl/T_hat"]}),
+    Scenario("triple-nonlinear", "6.2.5", "triple integrator (6.43) from x(0) = [1, 0, -1]: adaptive SMC on the "
+             "nonlinear surface vs Defoort et al.'s controller (Table 6.3)",
+             TRIPLE_NONLINEAR, plant, controller, signals, _CHANNELS, {**_VIEWS, "adaptive gain T̂": ["ctrl/T_hat"]}),
+)
