@@ -3,18 +3,20 @@
 Reported numbers, not a test; it asserts nothing. On this machine it measures:
 
 1. Closed loop, batch sizes B = 1, 8, 64, 256 (members differ in ``plant.m2``, 1.2-1.8 kg):
-   (a) one process, one core: ``run_unit`` on one unit of B runs in a fresh subprocess,
-       ``mujoco.batch.Batch`` with nthread=1;
+   (a) one process, one core: ``run_unit(unit, 1)`` on one unit of B runs in a fresh
+       subprocess (``mujoco.batch.Batch`` with nthread=1);
    (b) both cores: ``run_sweep(workers=2, batch_size=B)`` on 2B runs (one unit of B per
-       worker) into a temp SQLite file, with the package's default Batch(nthread=0).
+       worker) into a temp SQLite file, as the package runs it (its pool workers call
+       ``run_unit(unit, 1)``: Batch(nthread=1)).
    Process start-up of the spawn pool is measured separately (a 2-run, 0.1 s sweep) and
    reported; "steady" throughput subtracts its median from each sweep's wall time.
-2. Open loop, the same per-member models (built by the scenario's own builder) and the same
-   physics step count: ``mujoco.rollout.rollout`` with 1 MjData (1 thread) on the B models
-   and with 2 MjData (2 threads) on the 2B models of the 2-worker sweep, zero control, in
+2. Open loop, the same per-member models (built by ``Scenario.setup``, as a run builds them)
+   and the same physics step count: ``mujoco.rollout.rollout`` with 1 MjData (1 thread) on the B
+   models and with 2 MjData (2 threads) on the 2B models of the 2-worker sweep, zero control, in
    chunks of 2000 steps; and, at B <= 64 over a quarter run, ``Batch.step`` call patterns
    (one call of all steps; the plant's forward + 20 x step(nstep=1) per tick; forward + one
    ``Batch.rollout(nstep=20)`` per tick) with nthread 1 and 2, and their final qpos compared.
+   These Batches are built here with an explicit nthread.
 3. Ratios closed/open per B, one core and both cores; the 75 % target at B = 64, both cores.
 4. Scaling: wall time against sweep size (64/128/256 runs of 5 s) and run duration
    (128 runs of 2/5/10 s), 2 workers, B = 64, with linear fits.
@@ -26,9 +28,11 @@ Reported numbers, not a test; it asserts nothing. On this machine it measures:
    start-up (``ray.init``, run here, so run_sweep reuses the session) and shutdown are timed
    apart from the runs; a first (cold workers) and a second (warm workers) Ray sweep.
 7. nthread: Batch(nthread=0) means one thread per logical CPU (2 here, capped at nsim), so
-   two worker processes run 4 threads on 2 cores. The 2-worker sweeps of B <= 64 are also
-   run with nthread=1, and B = 64 with the default in one process. ``cProfile`` of one unit
-   (B = 1 and B = 64, 2 s, nthread=1) gives the per-tick hotspots.
+   two workers with it run 4 threads on 2 cores. The 2-worker sweeps of B <= 64 are also run
+   with nthread=0 in each worker: the same units (``plan_units``) on a spawn pool of this
+   script's own, each worker calling ``run_unit(unit, 0)`` (no SQLite, no progress); and B = 64
+   with nthread=0 in one process. ``cProfile`` of one unit (B = 1 and B = 64, 2 s, nthread=1)
+   gives the per-tick hotspots.
 8. ``--target R``: only the B = 64 both-cores comparison, its cases interleaved R times.
 
 Every measurement also records the CPU time other processes used meanwhile (``/proc/stat``
@@ -48,10 +52,8 @@ from __future__ import annotations
 
 import argparse
 import cProfile
-import datetime as _dt
 import json
 import os
-import platform
 import pstats
 import resource
 import statistics
@@ -62,162 +64,25 @@ import time
 from functools import partial
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
-
 import mujoco
 import mujoco.batch
 import mujoco.rollout
 import numpy as np
 
-SCENARIO, CONTROLLER = "two-link", "atsm"
-NT_ENV = "MJSMC_BENCH_NTHREAD"
+from benchlib import (CONTROLLER, M2_RANGE, SCENARIO, Load, batch_steps, busy_flag, case, engine_batch, header,
+                      initial_state, linfit, m2_members, m2_values, machine_info, measure, steps_per_run, summary,
+                      write_json)
+
 TARGET = 0.75
-M2_RANGE = (1.2, 1.8)
-
-
-# ------------------------------------------------------------------ Batch nthread override
-# The package builds ``mujoco.batch.Batch(model, nsim=N)`` (nthread=0: one thread per logical
-# CPU). For the nthread comparisons, a Batch built with nthread=0 takes $MJSMC_BENCH_NTHREAD
-# threads instead. This runs at import, so the spawn pool's workers (which import this script
-# as __mp_main__) and the subprocesses of this script get it too; unset, nothing changes.
-
-def _install_nthread_override() -> None:
-    base = mujoco.batch.Batch
-    if getattr(base, "_bench_override", False):
-        return
-
-    class Batch(base):  # type: ignore[misc, valid-type]
-        _bench_override = True
-
-        def __init__(self, model, nsim, nthread=0, persistent=False):
-            env = os.environ.get(NT_ENV)
-            if nthread == 0 and env:
-                nthread = int(env)
-            super().__init__(model, nsim, nthread, persistent)
-
-    Batch.__qualname__ = base.__qualname__
-    Batch.__doc__ = base.__doc__
-    mujoco.batch.Batch = Batch
-
-
-_install_nthread_override()
-
-
-class nthread_env:
-    """Context: Batch(nthread=0) -> ``n`` threads here and in processes started meanwhile
-    (None: the package default)."""
-
-    def __init__(self, n: int | None) -> None:
-        self.n = n
-
-    def __enter__(self):
-        self.old = os.environ.get(NT_ENV)
-        if self.n is None:
-            os.environ.pop(NT_ENV, None)
-        else:
-            os.environ[NT_ENV] = str(self.n)
-        return self
-
-    def __exit__(self, *exc) -> None:
-        if self.old is None:
-            os.environ.pop(NT_ENV, None)
-        else:
-            os.environ[NT_ENV] = self.old
 
 
 def _probe_nthread(nsim: int) -> int:
-    """Threads of a Batch(nsim) built as the package builds it (run in a pool worker)."""
-    from mjsmc.plants import two_link
-
-    m = two_link.build_model(two_link.ACTUAL, 0.00025, "RK4")
-    return int(mujoco.batch.Batch(m, nsim=nsim).nthread)
-
-
-# ------------------------------------------------------------------ load monitor
-
-def _clk() -> int:
-    return os.sysconf("SC_CLK_TCK")
-
-
-def _system_busy_s() -> float:
-    with open("/proc/stat") as f:
-        v = [int(x) for x in f.readline().split()[1:]]
-    idle = v[3] + (v[4] if len(v) > 4 else 0)
-    return (sum(v[:8]) - idle) / _clk()
-
-
-def _proc_table() -> dict[int, tuple[int, float]]:
-    out = {}
-    for d in os.listdir("/proc"):
-        if not d.isdigit():
-            continue
-        try:
-            with open(f"/proc/{d}/stat") as f:
-                s = f.read()
-        except OSError:
-            continue
-        fields = s[s.rfind(")") + 2:].split()
-        out[int(d)] = (int(fields[1]), (int(fields[11]) + int(fields[12])) / _clk())
-    return out
-
-
-def _tree_cpu_s(table: dict[int, tuple[int, float]]) -> float:
-    """CPU seconds of this process's live descendants (not itself)."""
-    me, total = os.getpid(), 0.0
-    for ppid, cpu in table.values():
-        p, seen = ppid, 0
-        while p > 1 and seen < 64:
-            if p == me:
-                total += cpu
-                break
-            p = table.get(p, (0, 0.0))[0]
-            seen += 1
-    return total
-
-
-class Load:
-    """CPU seconds used by other processes between start() and stop()."""
-
-    def start(self) -> None:
-        r, c = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
-        self.own0 = r.ru_utime + r.ru_stime + c.ru_utime + c.ru_stime
-        self.tree0 = _tree_cpu_s(_proc_table())
-        self.busy0 = _system_busy_s()
-        self.t0 = time.perf_counter()
-
-    def stop(self) -> float:
-        busy = _system_busy_s() - self.busy0
-        r, c = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
-        own = r.ru_utime + r.ru_stime + c.ru_utime + c.ru_stime - self.own0
-        tree = max(0.0, _tree_cpu_s(_proc_table()) - self.tree0)
-        return max(0.0, busy - own - tree)
-
-
-def measure(fn, load_log: list | None = None):
-    """(wall s, other processes' CPU s, result) of fn()."""
-    ld = Load()
-    ld.start()
-    t0 = time.perf_counter()
-    out = fn()
-    wall = time.perf_counter() - t0
-    other = ld.stop()
-    return wall, other, out
-
-
-def busy_flag(other: float, wall: float, cores: int) -> bool:
-    """Other processes used more than 10 % of the cores (and 0.2 CPU-s) meanwhile."""
-    return other > max(0.10 * wall * cores, 0.2)
+    """Threads MuJoCo gives a Batch(nsim, nthread=0) of the scenario's model (run in a pool
+    worker too)."""
+    return int(mujoco.batch.Batch(case().plant.model, nsim=nsim, nthread=0).nthread)
 
 
 # ------------------------------------------------------------------ sweep building blocks
-
-def m2_values(n: int) -> tuple[float, ...]:
-    if n == 1:
-        return (1.5,)
-    return tuple(float(v) for v in np.linspace(*M2_RANGE, n))
-
 
 def sweep_spec(n: int, duration: float):
     from mjsmc.sweep.spec import GridAxis, make_spec
@@ -226,32 +91,22 @@ def sweep_spec(n: int, duration: float):
                      grid=[GridAxis("plant.m2", m2_values(n))])
 
 
-def one_unit(n: int, duration: float):
+def plan(n: int, duration: float, batch: int, workers: int) -> list:
+    """The work units run_sweep makes of the n-run sweep."""
     from mjsmc.sweep.execute import plan_units
 
-    units = plan_units(SCENARIO, sweep_spec(n, duration).runs(), n, 1)
+    return plan_units(SCENARIO, sweep_spec(n, duration).runs(), batch, workers)
+
+
+def one_unit(n: int, duration: float):
+    units = plan(n, duration, n, 1)
     assert len(units) == 1 and units[0].size == n
     return units[0]
 
 
-def scenario_plant(n: int, duration: float):
-    """The MujocoPlant the scenario builds for the n members of one unit (its models, q0)."""
-    from mjsmc.api import scenario_data
-    from mjsmc.scenarios import get_scenario
-
-    scn = get_scenario(SCENARIO)
-    datas = [scenario_data(scn, CONTROLLER, {"loop.duration": float(duration), "plant.m2": v}) for v in m2_values(n)]
-    built = scn.builder(datas, CONTROLLER, dict(datas[0]["controllers"][CONTROLLER]))
-    return built.plant, datas[0]
-
-
-def steps_per_run(duration: float) -> tuple[int, int, int]:
-    """(physics steps, ticks, substeps) of one run of ``duration`` s."""
-    from mjsmc.scenarios import get_scenario
-
-    loop = get_scenario(SCENARIO).data["loop"]
-    ticks = round(duration * loop["control_rate"])
-    return ticks * int(loop["substeps"]), ticks, int(loop["substeps"])
+def scenario_case(n: int, duration: float):
+    """The case (Setup) of the n members of one unit: its plant's models and initial state."""
+    return case(m2_members(n), {"loop.duration": float(duration)})
 
 
 LAST_OUT = [""]
@@ -281,22 +136,34 @@ def unit_loop_times(out: str) -> list[float]:
     return sorted(w * k for w, k in c.items())
 
 
+def run_pool(n: int, duration: float, batch: int, workers: int, threads: int) -> dict:
+    """run_sweep's units of the n-run sweep on a spawn pool of this script's own whose workers
+    call ``run_unit(unit, threads)`` (run_sweep's pool passes 1); no SQLite. Each unit's loop
+    time (from its rows' wall_s) and the number of diverged runs."""
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    from mjsmc.sweep.execute import run_unit
+
+    units = plan(n, duration, batch, workers)
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")       # as run_sweep's pool: one core per worker process
+    with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
+        rows = list(pool.map(run_unit, units, [threads] * len(units)))
+    if sum(map(len, rows)) != n:
+        raise RuntimeError(f"pool ran {sum(map(len, rows))} of {n} runs")
+    return {"unit_loop_s": sorted(sum(r["wall_s"] for r in u) for u in rows),
+            "diverged": sum(r["diverged"] for u in rows for r in u)}
+
+
 # ------------------------------------------------------------------ child processes
 
-def _child_env(nthread: int | None) -> dict:
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join([str(ROOT)] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
-    env.pop(NT_ENV, None)
-    if nthread is not None:
-        env[NT_ENV] = str(nthread)
-    return env
-
-
-def child_closed_loop(n: int, duration: float, nthread: int | None, tracemalloc: bool = False) -> dict:
-    cmd = [sys.executable, str(Path(__file__).resolve()), "--_child", "cl", str(n), repr(duration)]
+def child_closed_loop(n: int, duration: float, threads: int, tracemalloc: bool = False) -> dict:
+    """``run_unit(unit, threads)`` on one unit of n runs in a fresh ``python`` process."""
+    cmd = [sys.executable, str(Path(__file__).resolve()), "--_child", "cl", str(n), repr(duration), str(threads)]
     if tracemalloc:
         cmd.append("tm")
-    r = subprocess.run(cmd, env=_child_env(nthread), capture_output=True, text=True, check=False)
+    r = subprocess.run(cmd, capture_output=True, text=True, check=False)
     if r.returncode != 0:
         raise RuntimeError(f"child failed: {r.stderr[-2000:]}")
     return json.loads(r.stdout.strip().splitlines()[-1])
@@ -325,8 +192,8 @@ def _reset_peak_rss() -> bool:
 
 
 def _child_main(args: list[str]) -> int:
-    kind, n, duration = args[0], int(args[1]), float(args[2])
-    trace_mem = len(args) > 3 and args[3] == "tm"
+    kind, n, duration, threads = args[0], int(args[1]), float(args[2]), int(args[3])
+    trace_mem = len(args) > 4 and args[4] == "tm"
     assert kind == "cl"
     import gc
 
@@ -334,7 +201,7 @@ def _child_main(args: list[str]) -> int:
 
     unit = one_unit(n, duration)
     # warm the imports run_unit does lazily, on a 1-tick unit of the same plant (tiny)
-    run_unit(one_unit(1, 0.1))
+    run_unit(one_unit(1, 0.1), threads)
     gc.collect()
     import_rss = _status_bytes("VmRSS")
     import_peak = _status_bytes("VmHWM")
@@ -347,14 +214,14 @@ def _child_main(args: list[str]) -> int:
     ld = Load()
     ld.start()
     t0 = time.perf_counter()
-    rows = run_unit(unit)
+    rows = run_unit(unit, threads)
     wall = time.perf_counter() - t0
     other = ld.stop()
     out = {"B": n, "wall_s": wall, "loop_wall_s": sum(r["wall_s"] for r in rows), "other_cpu_s": other,
            "diverged": sum(r["diverged"] for r in rows), "rss_base": base, "import_rss": import_rss,
            "import_peak": import_peak, "peak_reset": reset,
            "rss_peak": _status_bytes("VmHWM") if reset else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
-           "nthread": os.environ.get(NT_ENV)}
+           "nthread": threads}
     if trace_mem:
         out["tracemalloc_peak"] = tm.get_traced_memory()[1]
         tm.stop()
@@ -364,18 +231,20 @@ def _child_main(args: list[str]) -> int:
 
 # ------------------------------------------------------------------ open loop
 
-def open_rollout(plant, nstep: int, nthread: int, chunk: int = 2000) -> None:
-    """``mujoco.rollout.rollout`` of the plant's models from its initial state, zero control,
+def open_rollout(setup, nstep: int, nthread: int, chunk: int = 2000) -> None:
+    """``mujoco.rollout.rollout`` of the case's models from its initial state, zero control,
     ``nstep`` steps in chunks (each chunk starts from the last state of the previous one)."""
+    plant = setup.plant
     models = plant.models
     m0 = models[0]
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     nstate = mujoco.mj_stateSize(m0, spec)
     d = mujoco.MjData(m0)
     x0 = np.empty((plant.n_batch, nstate))
+    q0, qd0 = initial_state(setup)
     for i in range(plant.n_batch):
-        d.qpos[:] = plant._initial[0][i]
-        d.qvel[:] = plant._initial[1][i]
+        d.qpos[:] = q0[i]
+        d.qvel[:] = qd0[i]
         mujoco.mj_getState(m0, d, x0[i], spec)
     datas = [mujoco.MjData(m0) for _ in range(nthread)]
     chunk = min(chunk, nstep)
@@ -392,26 +261,12 @@ def open_rollout(plant, nstep: int, nthread: int, chunk: int = 2000) -> None:
         done += k
 
 
-def _batch_for(plant, nthread: int):
-    b = mujoco.batch.Batch(plant.model, nsim=plant.n_batch, nthread=nthread)
-    b.set_models(plant.models)
-    b.bind("qpos")[:] = plant._initial[0]
-    b.bind("qvel")[:] = plant._initial[1]
-    return b
-
-
-def open_batch_all(plant, nstep: int, nthread: int) -> np.ndarray:
-    b = _batch_for(plant, nthread)
-    b.step(nstep=nstep)
-    return b.bind("qpos").copy()
-
-
-def open_batch_pattern(plant, ticks: int, substeps: int, nthread: int) -> np.ndarray:
+def open_batch_pattern(setup, ticks: int, substeps: int, nthread: int) -> np.ndarray:
     """The plant's call pattern without a controller: per tick one forward() (measure) and
     ``substeps`` x (write qfrc_applied, step(nstep=1)) (advance with a disturbance)."""
-    b = _batch_for(plant, nthread)
+    b = engine_batch(setup, nthread)
     qfrc = b.bind("qfrc_applied")
-    f = np.zeros((substeps, plant.model.nv))
+    f = np.zeros((substeps, setup.plant.model.nv))
     for _ in range(ticks):
         b.forward()
         for j in range(substeps):
@@ -420,13 +275,13 @@ def open_batch_pattern(plant, ticks: int, substeps: int, nthread: int) -> np.nda
     return b.bind("qpos").copy()
 
 
-def open_batch_rollout_pattern(plant, ticks: int, substeps: int, nthread: int) -> np.ndarray:
+def open_batch_rollout_pattern(setup, ticks: int, substeps: int, nthread: int) -> np.ndarray:
     """Alternative: per tick one forward() and one Batch.rollout(nstep=substeps) that sets
     ctrl and qfrc_applied before every substep from a (N, substeps, nu + nv) control array."""
-    b = _batch_for(plant, nthread)
+    b = engine_batch(setup, nthread)
     spec = int(mujoco.mjtState.mjSTATE_CTRL) | int(mujoco.mjtState.mjSTATE_QFRC_APPLIED)
-    nc = mujoco.mj_stateSize(plant.model, spec)
-    control = np.zeros((plant.n_batch, substeps, nc))
+    nc = mujoco.mj_stateSize(setup.plant.model, spec)
+    control = np.zeros((setup.plant.n_batch, substeps, nc))
     for _ in range(ticks):
         b.forward()
         b.rollout(substeps, control, spec, record=())
@@ -437,7 +292,7 @@ def open_batch_rollout_pattern(plant, ticks: int, substeps: int, nthread: int) -
 
 PROFILE_GROUPS = [
     # label, (file fragment, function name), what
-    ("run_loop (whole loop)", ("mjsmc/loop.py", "run_loop")),
+    ("simulate (whole loop)", ("mjsmc/loop.py", "simulate")),
     ("  MujocoPlant.advance", ("mjsmc/plant.py", "advance")),
     ("    Batch.step wrapper (Python + C)", ("mujoco/batch.py", "step")),
     ("    Batch.step C call", ("~", "<built-in method mujoco._batch.step>")),
@@ -453,8 +308,8 @@ PROFILE_GROUPS = [
     ("  TraceBuffer.write", ("mjsmc/trace.py", "write")),
     ("  _bounded_members (divergence checks)", ("mjsmc/loop.py", "_bounded_members")),
     ("  MujocoPlant.unstable_members", ("mjsmc/plant.py", "unstable_members")),
-    ("compute_metrics + _step_metrics (after the loop)", ("mjsmc/sweep/execute.py", "_metrics_all")),
-    ("scenario builder (models, plant, controller)", ("mjsmc/scenarios.py", "_build_two_link")),
+    ("run_metrics + set_point_indices (after the loop)", ("mjsmc/metrics.py", "run_metrics|set_point_indices")),
+    ("Scenario.setup (models, plant, controller)", ("mjsmc/scenarios/base.py", "setup")),
 ]
 
 
@@ -462,17 +317,16 @@ def profile_unit(n: int, duration: float, nthread: int, top: int = 22) -> dict:
     from mjsmc.sweep.execute import run_unit
 
     unit = one_unit(n, duration)
-    run_unit(one_unit(1, 0.1))
-    with nthread_env(nthread):
-        t0 = time.perf_counter()
-        run_unit(unit)
-        plain = time.perf_counter() - t0
-        prof = cProfile.Profile()
-        t0 = time.perf_counter()
-        prof.enable()
-        run_unit(unit)
-        prof.disable()
-        profiled = time.perf_counter() - t0
+    run_unit(one_unit(1, 0.1), nthread)
+    t0 = time.perf_counter()
+    run_unit(unit, nthread)
+    plain = time.perf_counter() - t0
+    prof = cProfile.Profile()
+    t0 = time.perf_counter()
+    prof.enable()
+    run_unit(unit, nthread)
+    prof.disable()
+    profiled = time.perf_counter() - t0
     st = pstats.Stats(prof)
     stats = st.stats  # {(file, line, func): (cc, nc, tt, ct, callers)}
     total = sum(v[2] for v in stats.values())
@@ -498,23 +352,13 @@ def profile_unit(n: int, duration: float, nthread: int, top: int = 22) -> dict:
         if "@" in func:
             fn, cls = func.split("@")
             return name == fn and call_lines.get(line) == cls
-        return name == func
+        return name in func.split("|")
 
     groups = []
     for label, (frag, func) in PROFILE_GROUPS:
-        if func == "_metrics_all":
-            keys = [k for k in stats if ("mjsmc/api.py" in k[0] and k[2] == "compute_metrics")
-                    or ("mjsmc/sweep/execute.py" in k[0] and k[2] == "_step_metrics")]
-            cum = sum(stats[k][3] for k in keys)
-            calls = sum(stats[k][1] for k in keys)
-        elif func == "*":
-            keys = [k for k in stats if match(k, frag, func)]
-            cum = sum(stats[k][2] for k in keys)          # tottime: these call each other
-            calls = sum(stats[k][1] for k in keys)
-        else:
-            keys = [k for k in stats if match(k, frag, func)]
-            cum = sum(stats[k][3] for k in keys)
-            calls = sum(stats[k][1] for k in keys)
+        keys = [k for k in stats if match(k, frag, func)]
+        cum = sum(stats[k][2 if func == "*" else 3] for k in keys)    # "*": tottime, these call each other
+        calls = sum(stats[k][1] for k in keys)
         groups.append({"label": label, "cum_s": cum, "calls": calls, "per_tick_us": 1e6 * cum / ticks})
     rows = sorted(stats.items(), key=lambda kv: kv[1][2], reverse=True)[:top]
     hot = []
@@ -541,35 +385,12 @@ def parallel_calibration(n: int = 6_000_000) -> dict:
     return {"one_s": one, "two_s": two, "speedup_2proc": 2 * one / max(two)}
 
 
-def machine_info() -> dict:
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
-    from bench_two_link import cpu_model      # the sibling benchmark's reader
-
-    cpu = cpu_model()
+def ray_version() -> str | None:
     try:
         import ray
-
-        ray_v = ray.__version__
     except ImportError:
-        ray_v = None
-    return {"date_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"), "cpu": cpu,
-            "cores": os.cpu_count(), "affinity": len(os.sched_getaffinity(0)), "python": platform.python_version(),
-            "mujoco": mujoco.__version__, "numpy": np.__version__, "ray": ray_v, "platform": platform.platform(),
-            "loadavg_start": os.getloadavg()}
-
-
-# ------------------------------------------------------------------ statistics helpers
-
-def summary(times: list[float]) -> dict:
-    return {"median_s": statistics.median(times), "min_s": min(times), "times_s": list(times), "n": len(times)}
-
-
-def linfit(x: list[float], y: list[float]) -> dict:
-    A = np.vstack([np.ones(len(x)), np.asarray(x, float)]).T
-    (a, b), *_ = np.linalg.lstsq(A, np.asarray(y, float), rcond=None)
-    pred = a + b * np.asarray(x, float)
-    rel = float(np.max(np.abs(pred - np.asarray(y)) / np.asarray(y)))
-    return {"intercept_s": float(a), "slope": float(b), "max_rel_residual": rel}
+        return None
+    return ray.__version__
 
 
 # ------------------------------------------------------------------ main
@@ -594,24 +415,19 @@ def main(argv: list[str] | None = None) -> int:
     if args.target is not None:
         return target_main(args)
 
-    os.environ["PYTHONPATH"] = _child_env(None)["PYTHONPATH"]   # pool, subprocess and Ray workers
-    os.environ.pop(NT_ENV, None)
     quick = args.quick
     D = args.duration if args.duration is not None else (0.5 if quick else 10.0)
     sizes = [int(s) for s in args.sizes.split(",")] if args.sizes else ([1, 8, 64] if quick else [1, 8, 64, 256])
     R = args.repeats if args.repeats is not None else (1 if quick else 2)
     R_large = args.repeats_large if args.repeats_large is not None else 1
     nstep, ticks, substeps = steps_per_run(D)
-    cores = os.cpu_count() or 1
 
     def reps(b: int) -> int:
         return (max(R, 1 if quick else 3) if b <= 8 else R) if b <= 64 else R_large
 
-    res: dict = {"machine": machine_info(), "quick": quick, "duration_s": D, "physics_steps_per_run": nstep,
-                 "ticks_per_run": ticks, "substeps": substeps, "sizes": sizes}
-    mi = res["machine"]
-    print(f"# bench_sweep {mi['date_utc']}: {mi['cpu']}, {mi['cores']} cores, Python {mi['python']}, "
-          f"MuJoCo {mi['mujoco']}, NumPy {mi['numpy']}, Ray {mi['ray']}", flush=True)
+    res: dict = {"machine": machine_info(ray=ray_version()), "quick": quick, "duration_s": D,
+                 "physics_steps_per_run": nstep, "ticks_per_run": ticks, "substeps": substeps, "sizes": sizes}
+    print(header("bench_sweep", res["machine"]), flush=True)
     print(f"# scenario {SCENARIO}/{CONTROLLER}: {D:g} s per run, {ticks} ticks, {substeps} substeps/tick, "
           f"{nstep} physics steps per run; plant.m2 in {M2_RANGE[0]}..{M2_RANGE[1]} kg", flush=True)
     cal = parallel_calibration(2_000_000 if quick else 6_000_000)
@@ -632,11 +448,9 @@ def main(argv: list[str] | None = None) -> int:
 
     with ProcessPoolExecutor(1, mp_context=mp.get_context("spawn")) as pool:
         default_nt = pool.submit(_probe_nthread, 64).result()
-    with nthread_env(1), ProcessPoolExecutor(1, mp_context=mp.get_context("spawn")) as pool:
-        patched_nt = pool.submit(_probe_nthread, 64).result()
-    res["nthread_probe"] = {"default_nsim64": default_nt, "override1_nsim64": patched_nt,
-                            "this_process_default_nsim64": _probe_nthread(64), "default_nsim1": _probe_nthread(1)}
-    log(f"Batch(nthread=0) threads in a pool worker (nsim=64): {default_nt}; with the override: {patched_nt}")
+    res["nthread_probe"] = {"default_nsim64": default_nt, "this_process_default_nsim64": _probe_nthread(64),
+                            "default_nsim1": _probe_nthread(1)}
+    log(f"Batch(nthread=0) threads in a pool worker (nsim=64): {default_nt} (run_sweep's workers pass nthread=1)")
 
     # warm-up (imports, first compile)
     from mjsmc.sweep.execute import run_unit
@@ -659,18 +473,18 @@ def main(argv: list[str] | None = None) -> int:
     mem = {}
     for b in sizes:
         cl1, cl2, ol1, ol2, flags, loops = [], [], [], [], [], []
-        plant, _ = scenario_plant(b, D)
-        plant2, _ = scenario_plant(2 * b, D)     # the 2B runs of the 2-worker sweep
+        setup = scenario_case(b, D)
+        setup2 = scenario_case(2 * b, D)         # the 2B runs of the 2-worker sweep
         for r in range(reps(b)):
             c = child_closed_loop(b, D, 1)
             cl1.append(c["wall_s"])
             flags.append(("cl_one", c["other_cpu_s"], c["wall_s"]))
             if r == 0:
                 mem[b] = c
-            w, o, _ = measure(partial(open_rollout, plant, nstep, 1))
+            w, o, _ = measure(partial(open_rollout, setup, nstep, 1))
             ol1.append(w)
             flags.append(("ol1", o, w))
-            w, o, _ = measure(partial(open_rollout, plant2, nstep, 2))
+            w, o, _ = measure(partial(open_rollout, setup2, nstep, 2))
             ol2.append(w)
             flags.append(("ol2", o, w))
             sw, _, _ = measure(partial(run_local_sweep, 2, 0.1, 1, 2, tmp))
@@ -681,7 +495,7 @@ def main(argv: list[str] | None = None) -> int:
             flags.append(("cl_two", o, w))
             if s.diverged:
                 log(f"warning: {s.diverged} diverged runs at B={b}")
-        busy = {k: [busy_flag(o, w, cores) for kk, o, w in flags if kk == k] for k in ("cl_one", "ol1", "ol2", "cl_two")}
+        busy = {k: [busy_flag(o, w) for kk, o, w in flags if kk == k] for k in ("cl_one", "ol1", "ol2", "cl_two")}
         other = {k: [o for kk, o, w in flags if kk == k] for k in ("cl_one", "ol1", "ol2", "cl_two")}
         res["cl_one"][b] = {**summary(cl1), "runs": b, "busy": busy["cl_one"], "other_cpu_s": other["cl_one"]}
         res["cl_two"][b] = {**summary(cl2), "runs": 2 * b, "busy": busy["cl_two"], "other_cpu_s": other["cl_two"],
@@ -695,41 +509,40 @@ def main(argv: list[str] | None = None) -> int:
     res["startup"] = {**summary(startup), "tiny_work_s": 2 * tiny_w}
     log(f"pool start-up over {len(startup)} samples: median {statistics.median(startup):.2f} s")
 
-    # ---- nthread: one process with the default; 2 workers with nthread=1; call patterns
+    # ---- nthread: one process with nthread=0; 2 workers with nthread=0 (own pool); call patterns
     bn = max([b for b in sizes if b <= 64] or [min(sizes)])
     nb_list = sorted({b for b in sizes if b <= 64} | {bn})
-    res["nthread"] = {"B": bn, "cl_two_nt1": {}, "open_variants": {}}
+    res["nthread"] = {"B": bn, "cl_two_nt0": {}, "open_variants": {}}
     t_def, oth = [], []
-    two_nt1 = {b: ([], []) for b in nb_list}
+    two_nt0 = {b: ([], []) for b in nb_list}
     for r in range(R):
         if r == 0:
-            c = child_closed_loop(bn, D, None)
+            c = child_closed_loop(bn, D, 0)
             t_def.append(c["wall_s"])
             oth.append(c["other_cpu_s"])
         for b in nb_list:
             if r > 0 and b > 8:
                 continue                     # one repeat at B > 8; --target repeats B = 64
-            with nthread_env(1):
-                w, o, _ = measure(partial(run_local_sweep, 2 * b, D, b, 2, tmp))
-            two_nt1[b][0].append(w)
-            two_nt1[b][1].append(max(unit_loop_times(LAST_OUT[0])))
+            w, o, pr = measure(partial(run_pool, 2 * b, D, b, 2, 0))
+            two_nt0[b][0].append(w)
+            two_nt0[b][1].append(max(pr["unit_loop_s"]))
             oth.append(o)
     res["nthread"]["cl_one_default"] = summary(t_def)
-    for b, (w, lo) in two_nt1.items():
-        res["nthread"]["cl_two_nt1"][b] = {**summary(w), "slowest_unit_loop_s": summary(lo)}
+    for b, (w, lo) in two_nt0.items():
+        res["nthread"]["cl_two_nt0"][b] = {**summary(w), "slowest_unit_loop_s": summary(lo)}
     res["nthread"]["other_cpu_s"] = oth
     # open-loop call patterns over a quarter run (the rate does not depend on the length)
     q_ticks = max(1, ticks // 4)
     q_steps = q_ticks * substeps
     for b in nb_list:
-        plant, _ = scenario_plant(b, D)
+        setup = scenario_case(b, D)
         var: dict = {}
         for _ in range(1):
             for nt in (1, 2):
-                w_all, _, q_all = measure(partial(open_batch_all, plant, q_steps, nt))
-                w_pat, _, q_pat = measure(partial(open_batch_pattern, plant, q_ticks, substeps, nt))
-                w_rol, _, q_rol = measure(partial(open_batch_rollout_pattern, plant, q_ticks, substeps, nt))
-                w_ro, _, _ = measure(partial(open_rollout, plant, q_steps, nt))
+                w_all, _, q_all = measure(partial(batch_steps, setup, q_steps, nt))
+                w_pat, _, q_pat = measure(partial(open_batch_pattern, setup, q_ticks, substeps, nt))
+                w_rol, _, q_rol = measure(partial(open_batch_rollout_pattern, setup, q_ticks, substeps, nt))
+                w_ro, _, _ = measure(partial(open_rollout, setup, q_steps, nt))
                 v = var.setdefault(nt, {"steps": q_steps, "B": b, "batch_step_all_s": [], "batch_step_pattern_s": [],
                                         "batch_rollout_pattern_s": [], "rollout_s": [],
                                         "max_dq_pattern_vs_all": 0.0, "max_dq_rollout_pattern_vs_pattern": 0.0})
@@ -814,8 +627,7 @@ def main(argv: list[str] | None = None) -> int:
     res["elapsed_s"] = time.perf_counter() - T0
     tmpdir.cleanup()
     report(res)
-    if args.json is not None:
-        args.json.write_text(json.dumps(res, indent=2, default=str))
+    write_json(args.json, res)
     return 0
 
 
@@ -824,47 +636,38 @@ def main(argv: list[str] | None = None) -> int:
 def target_main(args) -> int:
     """The B = 64, both-cores comparison alone, its cases interleaved in every repeat so that
     the VM's drift affects them alike: pool start-up; mujoco.rollout with 2 threads on the 128
-    models; Batch.step(nstep=all) with 2 threads on them; run_sweep(workers=2, batch_size=64)
-    on 128 runs with the default nthread and with nthread=1."""
-    os.environ["PYTHONPATH"] = _child_env(None)["PYTHONPATH"]
-    os.environ.pop(NT_ENV, None)
+    models; Batch.step(nstep=all) with 2 threads on them; the 128 runs on 2 workers as
+    run_sweep(workers=2, batch_size=64) runs them (package default: nthread=1 in each worker)
+    and on this script's own pool with nthread=0 in each worker."""
     D = args.duration if args.duration is not None else 10.0
     b = 64
     nstep, _, _ = steps_per_run(D)
-    cores = os.cpu_count() or 1
-    mi = machine_info()
-    print(f"# bench_sweep --target {args.target} {mi['date_utc']}: {mi['cores']} cores, Python {mi['python']}, "
-          f"MuJoCo {mi['mujoco']}; {SCENARIO}/{CONTROLLER}, {D:g} s runs, B = {b}, 2 workers, {2 * b} runs", flush=True)
+    mi = machine_info(ray=ray_version())
+    print(header(f"bench_sweep --target {args.target}", mi) + f"; {SCENARIO}/{CONTROLLER}, {D:g} s runs, B = {b}, "
+          f"2 workers, {2 * b} runs", flush=True)
     from mjsmc.sweep.execute import run_unit
 
     run_unit(one_unit(2, 0.1))
-    plant2, _ = scenario_plant(2 * b, D)
-    keys = ("startup", "rollout2", "batch2", "cl_nt0", "cl_nt1")
+    setup2 = scenario_case(2 * b, D)
+    keys = ("startup", "rollout2", "batch2", "cl_nt1", "cl_nt0")
     t: dict = {k: [] for k in keys}
     busy: dict = {k: [] for k in keys}
     with tempfile.TemporaryDirectory(prefix="bench_sweep_") as tmp:
+        cases = {"startup": partial(run_local_sweep, 2, 0.1, 1, 2, tmp),
+                 "rollout2": partial(open_rollout, setup2, nstep, 2),
+                 "batch2": partial(batch_steps, setup2, nstep, 2),
+                 "cl_nt1": partial(run_local_sweep, 2 * b, D, b, 2, tmp),
+                 "cl_nt0": partial(run_pool, 2 * b, D, b, 2, 0)}
         for r in range(args.target):
             for k in keys:
-                if k == "startup":
-                    fn = lambda: run_local_sweep(2, 0.1, 1, 2, tmp)
-                elif k == "rollout2":
-                    fn = lambda: open_rollout(plant2, nstep, 2)
-                elif k == "batch2":
-                    fn = lambda: open_batch_all(plant2, nstep, 2)
-                else:
-                    nt = None if k == "cl_nt0" else 1
-
-                    def fn(nt=nt):
-                        with nthread_env(nt):
-                            return run_local_sweep(2 * b, D, b, 2, tmp)
-                w, o, _ = measure(fn)
+                w, o, _ = measure(cases[k])
                 t[k].append(w)
-                busy[k].append(busy_flag(o, w, cores))
+                busy[k].append(busy_flag(o, w))
             st = t["startup"][-1]
             print(f"repeat {r + 1}: start-up {st:.2f} s, rollout {t['rollout2'][-1]:.2f} s, Batch.step "
-                  f"{t['batch2'][-1]:.2f} s, sweep nt=0 {t['cl_nt0'][-1]:.2f} s, nt=1 {t['cl_nt1'][-1]:.2f} s; "
-                  f"steady ratio vs rollout nt=0 {(t['rollout2'][-1]) / (t['cl_nt0'][-1] - st):.0%}, "
-                  f"nt=1 {(t['rollout2'][-1]) / (t['cl_nt1'][-1] - st):.0%}"
+                  f"{t['batch2'][-1]:.2f} s, sweep nt=1 {t['cl_nt1'][-1]:.2f} s, pool nt=0 {t['cl_nt0'][-1]:.2f} s; "
+                  f"steady ratio vs rollout nt=1 {(t['rollout2'][-1]) / (t['cl_nt1'][-1] - st):.0%}, "
+                  f"nt=0 {(t['rollout2'][-1]) / (t['cl_nt0'][-1] - st):.0%}"
                   + (" *" if any(busy[k][-1] for k in keys) else ""), flush=True)
     med = {k: statistics.median(v) for k, v in t.items()}
     st = med["startup"]
@@ -872,21 +675,21 @@ def target_main(args) -> int:
     print(f"medians of {args.target} (runs/s of {2 * b} runs; steady = without the {st:.2f} s start-up):")
     for k, label in (("rollout2", "open, mujoco.rollout, 2 threads"), ("batch2", "open, Batch.step(nstep=all), 2 threads")):
         print(f"  {label:48s} {med[k]:7.2f} s  {2 * b / med[k]:6.2f} runs/s  {2 * b * nstep / med[k] / 1e6:.3f} Msteps/s")
-    for k, label in (("cl_nt0", "closed, run_sweep, nthread=0 (package default)"), ("cl_nt1", "closed, run_sweep, nthread=1")):
+    for k, label in (("cl_nt1", "closed, run_sweep, nthread=1 (package default)"),
+                     ("cl_nt0", "closed, own pool of run_unit, nthread=0")):
         steady = 2 * b / (med[k] - st)
         print(f"  {label:48s} {med[k]:7.2f} s  {2 * b / med[k]:6.2f} runs/s raw, {steady:6.2f} steady; "
               f"steady / rollout {steady / (2 * b / med['rollout2']):.0%}, / Batch.step {steady / (2 * b / med['batch2']):.0%}"
               f"; raw / rollout {med['rollout2'] / med[k]:.0%}")
-    per = [t["rollout2"][i] / (t["cl_nt0"][i] - t["startup"][i]) for i in range(args.target)]
-    per1 = [t["rollout2"][i] / (t["cl_nt1"][i] - t["startup"][i]) for i in range(args.target)]
-    print(f"  per-repeat steady ratio vs rollout: nthread=0 {', '.join(f'{x:.0%}' for x in per)}; "
-          f"nthread=1 {', '.join(f'{x:.0%}' for x in per1)}")
-    ok = statistics.median(per) >= TARGET
+    per = {k: [t["rollout2"][i] / (t[k][i] - t["startup"][i]) for i in range(args.target)] for k in ("cl_nt1", "cl_nt0")}
+    print(f"  per-repeat steady ratio vs rollout: nthread=1 {', '.join(f'{x:.0%}' for x in per['cl_nt1'])}; "
+          f"nthread=0 {', '.join(f'{x:.0%}' for x in per['cl_nt0'])}")
+    ok = statistics.median(per["cl_nt1"]) >= TARGET
     print(f"Target (>= {TARGET:.0%} at B = 64, both cores, package default): {'MET' if ok else 'NOT MET'} "
-          f"(median per-repeat steady ratio {statistics.median(per):.0%}; with nthread=1 {statistics.median(per1):.0%})")
-    if args.json is not None:
-        args.json.write_text(json.dumps({"machine": mi, "duration_s": D, "B": b, "times_s": t, "busy": busy,
-                                         "ratio_nt0": per, "ratio_nt1": per1}, indent=2))
+          f"(median per-repeat steady ratio {statistics.median(per['cl_nt1']):.0%}; with nthread=0 "
+          f"{statistics.median(per['cl_nt0']):.0%})")
+    write_json(args.json, {"machine": mi, "duration_s": D, "B": b, "times_s": t, "busy": busy,
+                           "ratio_nt1": per["cl_nt1"], "ratio_nt0": per["cl_nt0"]})
     return 0
 
 
@@ -926,7 +729,7 @@ def report(res: dict) -> None:
 
     for b in sizes:
         line(b, "closed, 1 process, 1 core (run_unit, nt=1)", b, res["cl_one"][b])
-        line(b, "closed, 2 workers (run_sweep, nt=0 default)", 2 * b, res["cl_two"][b], True)
+        line(b, "closed, 2 workers (run_sweep, nt=1 default)", 2 * b, res["cl_two"][b], True)
         line(b, "open, mujoco.rollout, 1 thread", b, res["ol_rollout"][b][1])
         line(b, "open, mujoco.rollout, 2 threads (the 2B runs)", 2 * b, res["ol_rollout"][b][2])
     print()
@@ -967,14 +770,16 @@ def report(res: dict) -> None:
     one_def = nt["cl_one_default"]["median_s"]
     print(f"  1 process, B = {bn}: nthread=1 {one_nt1:.2f} s ({bn / one_nt1:.2f} runs/s); nthread=0 (2 threads) "
           f"{one_def:.2f} s ({bn / one_def:.2f} runs/s)")
-    print(f"  2 workers, 2B runs: {'B':>4} {'nt=0 s':>8} {'nt=1 s':>8} {'nt=0 steady r/s':>16} {'nt=1 steady r/s':>16} "
-          f"{'nt=0 loop r/s':>14} {'nt=1 loop r/s':>14}")
-    for b, v in nt["cl_two_nt1"].items():
-        d0 = res["cl_two"][b]
-        s0, s1 = steady_rate(2 * b, d0["median_s"]), steady_rate(2 * b, v["median_s"])
+    print("  2 workers, 2B runs: nt=1 = run_sweep (the package default), nt=0 = the same units on this script's own "
+          "spawn pool, run_unit(unit, 0) (no SQLite)")
+    print(f"  {'':18s} {'B':>4} {'nt=1 s':>8} {'nt=0 s':>8} {'nt=1 steady r/s':>16} {'nt=0 steady r/s':>16} "
+          f"{'nt=1 loop r/s':>14} {'nt=0 loop r/s':>14}")
+    for b, v in nt["cl_two_nt0"].items():
+        d1 = res["cl_two"][b]
+        s1, s0 = steady_rate(2 * b, d1["median_s"]), steady_rate(2 * b, v["median_s"])
         f = lambda x: f"{x:16.2f}" if x else f"{'n/a':>16}"
-        print(f"  {'':18s} {b:>4} {d0['median_s']:8.2f} {v['median_s']:8.2f} {f(s0)} {f(s1)} "
-              f"{2 * b / d0['slowest_unit_loop_s']['median_s']:14.2f} {2 * b / v['slowest_unit_loop_s']['median_s']:14.2f}")
+        print(f"  {'':18s} {b:>4} {d1['median_s']:8.2f} {v['median_s']:8.2f} {f(s1)} {f(s0)} "
+              f"{2 * b / d1['slowest_unit_loop_s']['median_s']:14.2f} {2 * b / v['slowest_unit_loop_s']['median_s']:14.2f}")
     print("  open-loop call patterns over a quarter run, Msteps/s (median): Batch.step(nstep=all); the plant's pattern "
           "(forward + 20 x step(nstep=1) per tick); forward + one Batch.rollout(nstep=20) per tick; mujoco.rollout")
     print(f"  {'B':>4} {'nthread':>7} {'step(all)':>10} {'plant pattern':>14} {'rollout/tick':>13} {'mj.rollout':>11}"
@@ -987,17 +792,17 @@ def report(res: dict) -> None:
             print(f"  {b:>4} {k:>7} {f('batch_step_all_s'):10.3f} {f('batch_step_pattern_s'):14.3f} "
                   f"{f('batch_rollout_pattern_s'):13.3f} {f('rollout_s'):11.3f}   "
                   f"{v['max_dq_pattern_vs_all']:.1e}, {v['max_dq_rollout_pattern_vs_pattern']:.1e}")
-    if bn == 64 and 64 in nt["open_variants"] and 64 in nt["cl_two_nt1"]:
+    if bn == 64 and 64 in nt["open_variants"] and 64 in nt["cl_two_nt0"]:
         v2 = nt["open_variants"][64][2]
         best = 64 * v2["steps"] / statistics.median(v2["batch_step_all_s"]) / nstep     # runs/s
-        s0 = steady_rate(128, res["cl_two"][64]["median_s"])
-        s1 = steady_rate(128, nt["cl_two_nt1"][64]["median_s"])
-        res["ratios_vs_batch_step"] = {"open_runs_per_s": best, "nt0": s0 / best if s0 else None,
-                                       "nt1": s1 / best if s1 else None}
+        s1 = steady_rate(128, res["cl_two"][64]["median_s"])
+        s0 = steady_rate(128, nt["cl_two_nt0"][64]["median_s"])
+        res["ratios_vs_batch_step"] = {"open_runs_per_s": best, "nt1": s1 / best if s1 else None,
+                                       "nt0": s0 / best if s0 else None}
         print(f"  B = 64, 2 workers, steady, against Batch.step(nstep=all) with 2 threads ({best:.2f} runs/s) instead "
-              f"of mujoco.rollout: nthread=0 {s0 / best if s0 else float('nan'):.0%}, "
-              f"nthread=1 {s1 / best if s1 else float('nan'):.0%}; against mujoco.rollout (2 threads): "
-              f"nthread=1 {s1 / (128 / res['ol_rollout'][64][2]['median_s']) if s1 else float('nan'):.0%}")
+              f"of mujoco.rollout: nthread=1 {s1 / best if s1 else float('nan'):.0%}, "
+              f"nthread=0 {s0 / best if s0 else float('nan'):.0%}; against mujoco.rollout (2 threads): "
+              f"nthread=0 {s0 / (128 / res['ol_rollout'][64][2]['median_s']) if s0 else float('nan'):.0%}")
 
     sc = res["scaling"]
     print()

@@ -12,116 +12,40 @@ Times, best-of-R in one process (``time.perf_counter``; median and min of R repe
   (c)  bare MuJoCo stepping, the same number of RK4 ``mj_step`` (no controller);
   (d)  ``mjsmc.run_batch`` throughput for N = 1, 8, 64 members differing in plant.m2.
 
-Run:  cd /work/main && PYTHONPATH=. python scripts/bench_two_link.py [--repeats 5] [--json out.json]
+Run:  cd /work/main && python scripts/bench_two_link.py [--repeats 5] [--json out.json] [--no-fixed]
+(quickest: --repeats 1 --no-fixed). Each timing also records the CPU time other processes used
+meanwhile; a case with a repeat taken while something else ran is flagged with ``*``.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
-import math
-import os
-import platform
 import statistics
 import sys
 import tempfile
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 import mujoco
-import mujoco.batch
 import numpy as np
-import scipy
 from scipy.integrate import solve_ivp
 
 import mjsmc
-from mjsmc.api import scenario_data
+from benchlib import (SCENARIO, batch_steps, busy_mark, case, header, initial_state, m2_members, machine_info,
+                      make_accel, make_rhs, plant_params, timeit, write_json)
 from mjsmc.plants import two_link
-from mjsmc.scenarios import get_scenario
-
-SCENARIO = "two-link"
-CONTROLLER = "atsm"
 
 
-# --------------------------------------------------------------------------- analytic model (5.47)
-
-
-def make_accel(params: two_link.TwoLinkParams, dist: dict) -> Callable[[float, float, float, float, float, float, float], tuple[float, float]]:
-    """Scalar q̈ = M⁻¹(τ + τ_d(t) − C q̇ − G) of (5.47) (Coriolis as derived in plants/two_link.py).
-
-    Written with plain floats and ``math`` (what one would hand to solve_ivp); ``dist`` is the
-    scenario's disturbance data (amplitude, omega, phase, scale), evaluated at the exact t.
-    Viscous joint friction b1, b2 of the actual plant is included when the parameters have it.
-    """
-    p = params
-    a = (p.m1 + p.m2) * p.l1 ** 2 + p.m2 * p.l2 ** 2 + p.J1
-    b = p.m2 * p.l2 ** 2
-    h = p.m2 * p.l1 * p.l2
-    g1 = (p.m1 + p.m2) * p.l1 * p.g
-    g2 = p.m2 * p.l2 * p.g
-    m22 = b + p.J2
-    b1, b2 = float(getattr(p, "b1", 0.0)), float(getattr(p, "b2", 0.0))  # viscous friction (0 in the thesis)
-    scale = float(dist["scale"])
-    terms = [[(scale * A, w, ph) for A, w, ph in zip(As, ws, phs)]
-             for As, ws, phs in zip(dist["amplitude"], dist["omega"], dist["phase"])]
-    (t1, t2) = terms
-    sin, cos = math.sin, math.cos
-
-    def accel(t, q1, q2, w1, w2, tau1, tau2):
-        d1 = 0.0
-        for A, w, ph in t1:
-            d1 += A * sin(w * t + ph)
-        d2 = 0.0
-        for A, w, ph in t2:
-            d2 += A * sin(w * t + ph)
-        c2, s2 = cos(q2), sin(q2)
-        hs = h * s2
-        m11 = a + 2.0 * h * c2
-        m12 = b + h * c2
-        c12 = g2 * cos(q1 + q2)
-        f1 = tau1 + d1 + hs * (w2 * w2 + 2.0 * w1 * w2) - g1 * cos(q1) - c12 - b1 * w1
-        f2 = tau2 + d2 - hs * w1 * w1 - c12 - b2 * w2
-        det = m11 * m22 - m12 * m12
-        return (m22 * f1 - m12 * f2) / det, (m11 * f2 - m12 * f1) / det
-
-    return accel
-
-
-def make_rhs(accel):
-    """solve_ivp right-hand side for y = [q1, q2, q̇1, q̇2] with the held torque as args."""
-
-    def rhs(t, y, tau1, tau2):
-        a1, a2 = accel(t, y[0], y[1], y[2], y[3], tau1, tau2)
-        return [y[2], y[3], a1, a2]
-
-    return rhs
-
-
-def check_analytic(accel, params, built) -> float:
+def check_analytic(accel, params, disturbance) -> float:
     """Max relative deviation of the scalar model from TwoLinkDynamics and the scenario's
     SinusoidDisturbance at random states (guards the hand-written RHS)."""
     dyn = two_link.TwoLinkDynamics(params, prefix="plant")
     rng = np.random.default_rng(547)
     q, qd = rng.uniform(-np.pi, np.pi, (64, 2)), rng.uniform(-5, 5, (64, 2))
     tau, t = rng.uniform(-50, 50, (64, 2)), rng.uniform(0, 10, 64)
-    ref = dyn.forward_accel(q, qd, tau + built.disturbance(t))
+    ref = dyn.forward_accel(q, qd, tau + disturbance(t))
     got = np.array([accel(t[i], *q[i], *qd[i], *tau[i]) for i in range(64)])
     return float(np.max(np.abs(got - ref)) / np.max(np.abs(ref)))
-
-
-def plant_params(data: dict) -> two_link.TwoLinkParams:
-    """The ACTUAL plant parameters of scenario data (``data["plant"]``)."""
-    return two_link.TwoLinkParams(**data["plant"])
-
-
-def build_scenario(overrides: dict | None = None):
-    """The scenario's data and its Built objects (controller, reference, disturbance), exactly
-    as ``mjsmc.run`` makes them (Scenario.builder on the override-applied data)."""
-    scn = get_scenario(SCENARIO)
-    data = scenario_data(scn, CONTROLLER, overrides)
-    built = scn.builder([data], CONTROLLER, dict(data["controllers"][CONTROLLER]))
-    return data, built
 
 
 def scipy_closed_loop(method: str = "RK45", rtol: float = 1e-8, atol: float = 1e-10,
@@ -132,14 +56,12 @@ def scipy_closed_loop(method: str = "RK45", rtol: float = 1e-8, atol: float = 1e
     on [t_k, t_k+1) and integrate (5.47) with τ_d(t) continuous.  ``fixed_step``: take steps of
     that size with error control disabled (huge tolerances, first_step = max_step).
     """
-    data, built = build_scenario(overrides)
-    params = plant_params(data)
-    accel = make_accel(params, data["disturbance"])
+    setup = case(overrides=overrides)
+    data = setup.data[0]
+    accel = make_accel(plant_params(data), data["disturbance"])
     rhs = make_rhs(accel)
-    ctrl, reference = built.controller, built.reference
-    loop = data["loop"]
-    period_ns = int(round(1e9 / loop["control_rate"]))
-    n_ticks = int(round(loop["duration"] * 1e9 / period_ns))
+    ctrl, reference = setup.controller, setup.signals.reference
+    period_ns, n_ticks = setup.loop.period_ns, setup.loop.n_ticks
     kw = dict(method=method, rtol=rtol, atol=atol)
     if fixed_step is not None:
         kw = dict(method=method, rtol=1e6, atol=1e6, first_step=fixed_step, max_step=fixed_step)
@@ -148,15 +70,15 @@ def scipy_closed_loop(method: str = "RK45", rtol: float = 1e-8, atol: float = 1e
     nfev = 0
     wall0 = time.perf_counter()
 
-    def measure(t, tau):
+    def sense(t, tau):
         a1, a2 = accel(t, y[0], y[1], y[2], y[3], tau[0], tau[1])
         return {"q": y[None, :2].copy(), "qdot": y[None, 2:].copy(), "qddot": np.array([[a1, a2]])}
 
     tau = np.zeros(2)
-    tau = ctrl.reset(0.0, measure(0.0, tau), reference(0.0))[0]
+    tau = ctrl.reset(0.0, sense(0.0, tau), reference(0.0))[0]
     for k in range(n_ticks + 1):
         t = period_ns * k / 1e9
-        u = ctrl.update(t, measure(t, tau), reference(t))[0]
+        u = ctrl.update(t, sense(t, tau), reference(t))[0]
         qs[k] = y[:2]
         if k == n_ticks:
             break
@@ -169,61 +91,23 @@ def scipy_closed_loop(method: str = "RK45", rtol: float = 1e-8, atol: float = 1e
     return {"q": qs, "wall_s": time.perf_counter() - wall0, "nfev": nfev, "n_ticks": n_ticks}
 
 
-# --------------------------------------------------------------------------- timing helpers
+# --------------------------------------------------------------------------- bare MuJoCo
 
 
-def timeit(fn: Callable[[], object], repeats: int) -> tuple[dict, object]:
-    times, out = [], None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return {"median_s": statistics.median(times), "min_s": min(times), "times_s": times}, out
-
-
-def bare_model() -> mujoco.MjModel:
-    data = get_scenario(SCENARIO).data
-    h = 1.0 / data["loop"]["control_rate"] / data["loop"]["substeps"]
-    return two_link.build_model(two_link.ACTUAL, h, data["loop"]["integrator"])
-
-
-def bare_mj_step_loop(m: mujoco.MjModel, nstep: int) -> None:
+def bare_mj_step_loop(m: mujoco.MjModel, q0: np.ndarray, nstep: int) -> None:
     d = mujoco.MjData(m)
-    d.qpos[:] = [0.0, 2.5]
+    d.qpos[:] = q0
     for _ in range(nstep):
         mujoco.mj_step(m, d)
 
 
-def bare_mj_step_nstep(m: mujoco.MjModel, nstep: int) -> None:
+def bare_mj_step_nstep(m: mujoco.MjModel, q0: np.ndarray, nstep: int) -> None:
     d = mujoco.MjData(m)
-    d.qpos[:] = [0.0, 2.5]
+    d.qpos[:] = q0
     mujoco.mj_step(m, d, nstep)
 
 
-def bare_batch(m: mujoco.MjModel, nstep: int, chunk: int) -> None:
-    b = mujoco.batch.Batch(m, nsim=1)
-    b.bind("qpos")[:] = [0.0, 2.5]
-    for _ in range(nstep // chunk):
-        b.step(nstep=chunk)
-
-
 # --------------------------------------------------------------------------- main
-
-
-def cpu_model() -> str:
-    """The CPU's model name from /proc/cpuinfo ("?" where there is none)."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return "?"
-
-
-def machine_info() -> dict:
-    return {"cpu": cpu_model(), "cores": os.cpu_count(), "python": platform.python_version(), "mujoco": mujoco.__version__,
-            "numpy": np.__version__, "scipy": scipy.__version__}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -233,14 +117,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-fixed", action="store_true", help="skip the fixed-step solve_ivp variant")
     args = ap.parse_args(argv)
     R = max(1, args.repeats)
-    data = get_scenario(SCENARIO).data
-    T = float(data["loop"]["duration"])
-    h = 1.0 / data["loop"]["control_rate"]
-    substeps = int(data["loop"]["substeps"])
-    nphys = int(round(T / h)) * substeps
+    bare = case()                 # the scenario's one-member case: its model, loop and initial state
+    loop = bare.loop
+    T, h, substeps = loop.duration, loop.control_period, loop.substeps
+    nphys = loop.n_ticks * substeps
     res: dict = {"machine": machine_info(), "repeats": R, "sim_seconds": T, "physics_steps": nphys,
-                 "control_period_s": h, "substeps": substeps, "integrator": data["loop"]["integrator"]}
-    print(f"# two-link section 5.4.2 benchmark, {R} repeats; {res['machine']}", flush=True)
+                 "control_period_s": h, "substeps": substeps, "integrator": loop.integrator}
+    print(header(f"bench_two_link (section 5.4.2 ATSM run), {R} repeats", res["machine"]), flush=True)
 
     mjsmc.run(SCENARIO)  # warm-up (imports, first compile)
 
@@ -273,9 +156,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"(a) done: run {ta['median_s']:.3f} s, with rrd {tr['median_s']:.3f} s", flush=True)
 
     # (b) scipy solve_ivp closed loop
-    d0, built = build_scenario()
+    d0 = bare.data[0]
     params = plant_params(d0)
-    res["b_rhs_check_rel"] = check_analytic(make_accel(params, d0["disturbance"]), params, built)
+    res["b_rhs_check_rel"] = check_analytic(make_accel(params, d0["disturbance"]), params, bare.signals.disturbance)
     tb, rb = timeit(lambda: scipy_closed_loop("RK45", 1e-8, 1e-10), R)
     tb["nfev"] = rb["nfev"]
     tb["max_abs_dq_vs_mujoco"] = float(np.max(np.abs(rb["q"] - q_mj)))
@@ -299,18 +182,18 @@ def main(argv: list[str] | None = None) -> int:
         res["b_scipy_fixed"] = tf
         print(f"(b) done: RK45 fixed {tf['median_s']:.3f} s", flush=True)
 
-    # (c) bare MuJoCo stepping
-    m = bare_model()
-    res["c_mj_step_loop"], _ = timeit(lambda: bare_mj_step_loop(m, nphys), R)
-    res["c_mj_step_nstep"], _ = timeit(lambda: bare_mj_step_nstep(m, nphys), R)
-    res["c_batch_nstep_all"], _ = timeit(lambda: bare_batch(m, nphys, nphys), R)
-    res["c_batch_nstep_1"], _ = timeit(lambda: bare_batch(m, nphys, 1), R)
+    # (c) bare MuJoCo stepping of the scenario's model from its initial state (Batch: 1 thread)
+    m, q0 = bare.plant.model, initial_state(bare)[0][0]
+    res["c_mj_step_loop"], _ = timeit(lambda: bare_mj_step_loop(m, q0, nphys), R)
+    res["c_mj_step_nstep"], _ = timeit(lambda: bare_mj_step_nstep(m, q0, nphys), R)
+    res["c_batch_nstep_all"], _ = timeit(lambda: batch_steps(bare, nphys, 1), R)
+    res["c_batch_nstep_1"], _ = timeit(lambda: batch_steps(bare, nphys, 1, chunk=1), R)
     print("(c) done", flush=True)
 
     # (d) run_batch throughput
     res["d_batch"] = {}
     for n in (1, 8, 64):
-        members = [{"plant.m2": float(v)} for v in np.linspace(1.2, 1.8, n)] if n > 1 else [{"plant.m2": 1.5}]
+        members = m2_members(n)
         reps = R if n < 64 else max(1, min(R, 3))
         td, _ = timeit(lambda: mjsmc.run_batch(SCENARIO, members=members), reps)
         td["repeats"] = reps
@@ -322,8 +205,7 @@ def main(argv: list[str] | None = None) -> int:
         td["per_member_speedup"] = base / (td["median_s"] / int(n))
 
     report(res)
-    if args.json is not None:
-        args.json.write_text(json.dumps(res, indent=2))
+    write_json(args.json, res)
     return 0
 
 
@@ -350,13 +232,14 @@ def report(res: dict) -> None:
     print()
     print(f"{'case':44s} {'median s':>9s} {'min s':>9s} {'RTF':>8s}  notes")
     for name, r, note in rows:
-        print(f"{name:44s} {r['median_s']:9.4f} {r['min_s']:9.4f} {T / r['median_s']:8.1f}  {note}")
+        print(f"{name:44s} {r['median_s']:9.4f}{busy_mark(r)}{r['min_s']:8.4f} {T / r['median_s']:8.1f}  {note}")
     print()
     print(f"{'run_batch N':>12s} {'R':>2s} {'median s':>9s} {'min s':>9s} {'runs/s':>8s} {'per-member speedup':>19s} {'RTF (sim-s/s)':>14s}")
     for k, r in res["d_batch"].items():
-        print(f"{k:>12s} {r['repeats']:2d} {r['median_s']:9.3f} {r['min_s']:9.3f} {r['runs_per_s']:8.2f} {r['per_member_speedup']:19.2f}"
+        print(f"{k:>12s} {r['repeats']:2d} {r['median_s']:9.3f}{busy_mark(r)}{r['min_s']:8.3f} {r['runs_per_s']:8.2f} {r['per_member_speedup']:19.2f}"
               f" {int(k) * T / r['median_s']:14.1f}")
-    print("(runs/s and speedup from medians; speedup = (t_1 / 1) / (t_N / N); mujoco.batch uses both cores for N > 1)")
+    print("(runs/s and speedup from medians; speedup = (t_1 / 1) / (t_N / N); mujoco.batch uses both cores for N > 1;")
+    print(" * = other processes used > 10 % of the cores during a repeat)")
     a = res["a_run"]["median_s"]
     print()
     print("ratios (medians):")

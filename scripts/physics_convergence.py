@@ -16,13 +16,12 @@ control period n in {1, 2, 5, 10, 20, 50} (physics step 5 ms / n).
 The choice printed at the end is the cheapest (measured wall time of the closed-loop run)
 configuration with open-loop max |Δq| < 1e-6 rad and every metric within 1e-3 relative.
 
-Run:  cd /work/main && PYTHONPATH=. python scripts/physics_convergence.py [--repeats 2] [--json out.json]
+Run:  cd /work/main && python scripts/physics_convergence.py [--repeats 2] [--json out.json] (quickest: --repeats 1)
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 import time
@@ -32,9 +31,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import mjsmc
+from benchlib import SCENARIO, case, header, machine_info, make_accel, make_rhs, plant_params, timeit, write_json
 from mjsmc.errors import DivergenceError
-
-from bench_two_link import SCENARIO, build_scenario, machine_info, make_accel, make_rhs, plant_params  # noqa: E402
 
 INTEGRATORS = ("Euler", "RK4", "implicitfast")
 SUBSTEPS = (1, 2, 5, 10, 20, 50)
@@ -56,16 +54,13 @@ def loop_overrides(integrator: str, substeps: int) -> dict:
 
 def closed_loop(integrator: str, substeps: int, repeats: int) -> dict:
     """One closed-loop run (timed best of ``repeats``): q trace, metrics, wall time."""
-    best, result = math.inf, None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        try:
-            result = mjsmc.run(SCENARIO, overrides=loop_overrides(integrator, substeps))
-        except DivergenceError as exc:
-            return {"diverged_at": exc.t if hasattr(exc, "t") else str(exc), "wall_s": time.perf_counter() - t0}
-        best = min(best, time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    try:
+        timing, result = timeit(lambda: mjsmc.run(SCENARIO, overrides=loop_overrides(integrator, substeps)), repeats)
+    except DivergenceError as exc:   # deterministic: the first repeat diverges
+        return {"diverged_at": exc.t if hasattr(exc, "t") else str(exc), "wall_s": time.perf_counter() - t0}
     return {"q": result.trace["q"][:, 0, :], "metrics": {k: np.asarray(result.metrics[k][0], dtype=float) for k in METRICS},
-            "wall_s": best}
+            "wall_s": timing["min_s"]}
 
 
 def compare_closed(run: dict, ref: dict) -> dict:
@@ -85,9 +80,9 @@ def open_loop_mujoco(integrator: str, substeps: int, with_disturbance: bool = Tr
     ov = loop_overrides(integrator, substeps)
     if not with_disturbance:
         ov["disturbance.scale"] = 0.0
-    data, built = build_scenario(ov)
-    plant, dist = built.plant, built.disturbance
-    period_ns = int(round(1e9 / data["loop"]["control_rate"]))
+    setup = case(overrides=ov)
+    plant, dist = setup.plant, setup.signals.disturbance
+    period_ns = setup.loop.period_ns
     n = int(round(OPEN_LOOP_S * 1e9 / period_ns))
     qs = np.empty((n + 1, 2))
     t0 = time.perf_counter()
@@ -103,9 +98,10 @@ def open_loop_reference(with_disturbance: bool = True, rtol: float = 1e-12, atol
                         method: str = "DOP853") -> np.ndarray:
     """solve_ivp of (5.47) with τ = 0 and τ_d(t) continuous, q at the control ticks."""
     ov = {} if with_disturbance else {"disturbance.scale": 0.0}
-    data, _ = build_scenario(ov)
+    setup = case(overrides=ov)
+    data = setup.data[0]
     accel = make_accel(plant_params(data), data["disturbance"])
-    period_ns = int(round(1e9 / data["loop"]["control_rate"]))
+    period_ns = setup.loop.period_ns
     n = int(round(OPEN_LOOP_S * 1e9 / period_ns))
     t_eval = np.arange(n + 1) * period_ns / 1e9
     y0 = np.concatenate([data["initial"]["q"], data["initial"]["qdot"]]).astype(float)
@@ -122,8 +118,8 @@ def open_loop_reference(with_disturbance: bool = True, rtol: float = 1e-12, atol
 
 def sampled_100hz() -> dict:
     """0.5 sin(200πt) of τ_d (the scenario's second term of each joint) sampled on grids."""
-    data, built = build_scenario()
-    d = data["disturbance"]
+    setup = case()
+    d = setup.data[0]["disturbance"]
     A, w = float(d["amplitude"][0][1]) * float(d["scale"]), float(d["omega"][0][1])
     out = {"amplitude": A, "omega": w, "rms_continuous": A / math.sqrt(2.0)}
     for name, period_ns in (("5ms", 5_000_000), ("1ms", 1_000_000)):
@@ -136,7 +132,7 @@ def sampled_100hz() -> dict:
     # its slow part; i.e. the 100 Hz term as SinusoidDisturbance evaluates it at t_k
     t = 5_000_000 * np.arange(2001) / 1e9
     slow = np.stack([2.0 * np.sin(t), np.cos(2.0 * t)], axis=1) * float(d["scale"])
-    out["tau_d_at_ticks_minus_slow_max_abs"] = float(np.max(np.abs(built.disturbance(t) - slow)))
+    out["tau_d_at_ticks_minus_slow_max_abs"] = float(np.max(np.abs(setup.signals.disturbance(t) - slow)))
     # midpoint hold as used by MujocoPlant.advance: value at the midpoint times dt vs the exact
     # integral over the substep; ratio sinc(ω dt / 2)
     out["midpoint_hold"] = {}
@@ -160,7 +156,7 @@ def main(argv: list[str] | None = None) -> int:
     R = max(1, args.repeats)
     res: dict = {"machine": machine_info(), "reference": list(REFERENCE), "open_loop_s": OPEN_LOOP_S,
                  "open_loop_tol_rad": OPEN_LOOP_TOL, "metric_tol_rel": METRIC_TOL}
-    print(f"# two-link physics convergence; {res['machine']}", flush=True)
+    print(header("physics_convergence (two-link)", res["machine"]), flush=True)
     mjsmc.run(SCENARIO)  # warm-up
 
     # 1. closed loop
@@ -221,8 +217,7 @@ def main(argv: list[str] | None = None) -> int:
         res[f"choice_{mode}"] = min(passing)[1] if passing else None
     res["choice"] = res["choice_strict"] or res["choice_practical"]
     report(res)
-    if args.json is not None:
-        args.json.write_text(json.dumps(res, indent=2))
+    write_json(args.json, res)
     return 0
 
 
