@@ -74,13 +74,13 @@ import numpy as np
 from scipy.signal import place_poles
 
 from mjsmc.controllers.base import Controller
+from mjsmc.controllers.derivatives import check_source
 from mjsmc.errors import ConfigError
 from mjsmc.rowops import member_times as _mv
 from mjsmc.rowops import row_dot as _dot
 from mjsmc.rowops import row_norm as _norm
 from mjsmc.rowops import rows_times as _rows_times
 
-XDOT_SOURCES = ("exact", "nominal")
 
 
 def _nonneg(name: str, **vals) -> None:
@@ -208,8 +208,7 @@ class AdaptivePISurfaceSMC(Controller):
         super().__init__(dt)
         _nonneg(self.name, theta=theta, theta0=theta0, theta1=theta1, leak=leak, eta=eta, tau=tau, wp=wp,
                 B0_init=B0_init, B1_init=B1_init)
-        if xdot not in XDOT_SOURCES:
-            raise ConfigError(f"{self.name}.xdot must be one of {', '.join(XDOT_SOURCES)}, got {xdot!r}")
+        check_source(self.name, "xdot", xdot, ("exact", "nominal"))
         self.geo = g = AdaptiveSurface(A, B, Wg, rho, self.name)
         m = g.B.shape[1]
         self.kappa = np.broadcast_to(np.asarray(kappa, dtype=float), (m,)).copy()

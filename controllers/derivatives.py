@@ -29,6 +29,17 @@ from mjsmc.controllers.observers import LevantDifferentiator
 from mjsmc.errors import ConfigError
 
 SOURCES = ("exact", "nominal", "difference", "levant")
+"""Where a controller takes a derivative from (q̈ of the arm, ṡ of a surface, ẋ of a state): the
+one vocabulary of every controller's ``derivative`` / ``sdot`` / ``xdot`` gain."""
+
+
+def check_source(name: str, key: str, value: str, allowed: tuple[str, ...] = SOURCES) -> str:
+    """``value`` if it is one of ``allowed`` (a subset of :data:`SOURCES`), else a ConfigError
+    naming ``name.key``."""
+    if value not in allowed:
+        raise ConfigError(f"{name}.{key} must be one of {', '.join(allowed)}, got {value!r}")
+    return value
+
 
 #: (λ1, λ2) of (4.138), the thesis's derivative-estimator gains; the ``levant`` default.
 LEVANT_THESIS_GAINS = (100.0, 200.0)
@@ -44,8 +55,7 @@ class AccelerationSource:
 
     def __init__(self, mode: str, nominal, dt: float, *, levant_gains=LEVANT_THESIS_GAINS,
                  levant_substeps: int = 1) -> None:
-        if mode not in SOURCES:
-            raise ConfigError(f"unknown derivative source {mode!r}; choose one of {', '.join(SOURCES)}")
+        check_source("controller", "derivative", mode)
         self.mode, self.nominal, self.dt = mode, nominal, float(dt)
         self._qdot_prev: np.ndarray | None = None
         self._levant: LevantDifferentiator | None = None

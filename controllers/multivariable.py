@@ -77,11 +77,11 @@ from __future__ import annotations
 import numpy as np
 
 from mjsmc.controllers.base import Controller
+from mjsmc.controllers.derivatives import check_source
 from mjsmc.errors import ConfigError
 from mjsmc.rowops import row_dot as _dot
 from mjsmc.rowops import rows_times as _rows_times
 
-SDOT_SOURCES = ("exact", "nominal", "difference", "levant")
 
 
 class AdaptiveSMCLaw:
@@ -118,8 +118,7 @@ class AdaptiveSMCLaw:
                            ("epsilon", epsilon, 0.0)):
             if not (np.isfinite(v) and v >= lo):
                 raise ConfigError(f"{name}.{key} must be >= {lo:g}, got {v!r}")
-        if sdot not in SDOT_SOURCES:
-            raise ConfigError(f"{name}.sdot must be one of {', '.join(SDOT_SOURCES)}, got {sdot!r}")
+        check_source(name, "sdot", sdot)
         self.dt, self.kappa, self.k1, self.rate, self.T0, self.eps = float(dt), kappa, k1, rate, T0, epsilon
         self.sdot_source, self.levant_gains, self.levant_substeps = sdot, levant_gains, int(levant_substeps)
         cA = self.c @ self.A

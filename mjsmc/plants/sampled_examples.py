@@ -53,7 +53,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mjsmc.errors import ConfigError
 from mjsmc.plants.linear import (
     SinusoidParams,
     column,

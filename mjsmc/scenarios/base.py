@@ -212,3 +212,28 @@ def check_gains(name: str, gains: dict, known: Sequence[str]) -> None:
     extra = sorted(set(gains) - set(known))
     if extra:
         raise ConfigError(f"unknown gain controller.{extra[0]} of {name!r}; known: {', '.join(sorted(known))}")
+
+
+def state_space_plant(f, params_cls, n: int, nu: int = 1) -> PlantFactory:
+    """The plant factory of a batched state-space plant ẋ = f(t, x, u, params): ``initial.x``
+    has n entries, ``plant.*`` are the fields of ``params_cls`` (one (N,) array each)."""
+    from mjsmc.statespace import StateSpacePlant
+
+    def plant(members: list[dict], loop: LoopConfig):
+        return StateSpacePlant(f, initial_states(members, "x", n), nu, batched_params(params_cls, members),
+                               loop.control_period)
+
+    plant.__doc__ = f"A batch of {f.__module__}.{f.__name__}, one {params_cls.__name__} per member."
+    return plant
+
+
+def linear_nominal(nominal: Mapping, n: int, m: int | None = 1) -> tuple[np.ndarray, np.ndarray]:
+    """(A (n, n), B (n, m)) of a controller's linear nominal model ``nominal.A``, ``nominal.B``."""
+    return matrix(nominal, "A", (n, n), "nominal"), matrix(nominal, "B", None if m is None else (n, m), "nominal")
+
+
+def set_point_signals(data: dict) -> Signals:
+    """A constant reference ``reference.value`` (a set-point per state) and no disturbance."""
+    from mjsmc.signals import ConstantReference
+
+    return Signals(ConstantReference(tuple(data["reference"]["value"])))

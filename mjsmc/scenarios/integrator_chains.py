@@ -13,9 +13,7 @@ from mjsmc.controllers.terminal import AdaptiveTSMLinear
 from mjsmc.controllers.twisting import DefoortChain
 from mjsmc.loop import LoopConfig
 from mjsmc.plants import integrator_chains as ic
-from mjsmc.scenarios.base import Scenario, Signals, batched_params, ideal_loop, initial_states, matrix
-from mjsmc.signals import ConstantReference
-from mjsmc.statespace import StateSpacePlant
+from mjsmc.scenarios.base import Scenario, ideal_loop, linear_nominal, set_point_signals, state_space_plant
 
 LINEAR_NOMINAL = {"A": ic.A.tolist(), "B": ic.B.tolist()}      # the pure chain ẋ = A x + B u
 REGULATION = {"value": [0.0, 0.0, 0.0]}
@@ -78,15 +76,7 @@ TRIPLE_NONLINEAR = {
 }
 
 
-def plant(members: list[dict], loop: LoopConfig) -> StateSpacePlant:
-    """The batched chain, one (a, ω) per member, integrated by solve_ivp between ticks."""
-    return StateSpacePlant(ic.dynamics, initial_states(members, "x", 3), 1, batched_params(ic.ChainParams, members),
-                           loop.control_period)
-
-
-def linear_nominal(nominal: dict, n: int = 3, m: int = 1):
-    """(A, B) of the controller's nominal model ``nominal.A``, ``nominal.B``."""
-    return matrix(nominal, "A", (n, n), "nominal"), matrix(nominal, "B", (n, m), "nominal")
+plant = state_space_plant(ic.dynamics, ic.ChainParams, 3)
 
 
 def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
@@ -94,17 +84,13 @@ def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
     nonlinear-surface SMC (6.23) on the nominal chain."""
     h = loop.control_period
     if name == "atsm":
-        return AdaptiveTSMLinear(*linear_nominal(nominal), h, **gains)
+        return AdaptiveTSMLinear(*linear_nominal(nominal, 3), h, **gains)
     if name == "defoort":
         return DefoortChain(h, **gains)
     if name == "nonlinear":
-        return nonlinear_surface.design(h, *linear_nominal(nominal), gains)
+        return nonlinear_surface.design(h, *linear_nominal(nominal, 3), gains)
     model = ChainModel(3, float(nominal["b0"]))
     return (AdaptiveIntegralSMC if name == "adaptive-ism" else IntegralSMC)(h, model, **gains)
-
-
-def signals(data: dict) -> Signals:
-    return Signals(ConstantReference(tuple(data["reference"]["value"])))
 
 
 _VIEWS = {"state x": ["q"], "input u": ["u"], "s and σ": ["ctrl/s", "ctrl/sigma"]}
@@ -112,11 +98,11 @@ _CHANNELS = ("x1", "x2", "x3")
 
 SCENARIOS = (
     Scenario("triple-integrator", "5.3", "triple integrator (5.21) with p(x) = 7 sin(10 x1), x(0) = [1, 0, -1]",
-             TRIPLE_INTEGRATOR, plant, controller, signals, _CHANNELS, {**_VIEWS, "adaptive gains B̂": ["ctrl/B_hat"]}),
+             TRIPLE_INTEGRATOR, plant, controller, set_point_signals, _CHANNELS, {**_VIEWS, "adaptive gains B̂": ["ctrl/B_hat"]}),
     Scenario("integral-triple", "3.4.1", "triple integrator (3.26) with p(x) = sin(10 x1), x(0) = [1, 0, -1]: "
              "adaptive integral SMC (3.22) vs Defoort's ISM (3.13)",
-             INTEGRAL_TRIPLE, plant, controller, signals, _CHANNELS, {**_VIEWS, "adaptive gain T̂": ["ctrl/T_hat"]}),
+             INTEGRAL_TRIPLE, plant, controller, set_point_signals, _CHANNELS, {**_VIEWS, "adaptive gain T̂": ["ctrl/T_hat"]}),
     Scenario("triple-nonlinear", "6.2.5", "triple integrator (6.43) from x(0) = [1, 0, -1]: adaptive SMC on the "
              "nonlinear surface vs Defoort et al.'s controller (Table 6.3)",
-             TRIPLE_NONLINEAR, plant, controller, signals, _CHANNELS, {**_VIEWS, "adaptive gain T̂": ["ctrl/T_hat"]}),
+             TRIPLE_NONLINEAR, plant, controller, set_point_signals, _CHANNELS, {**_VIEWS, "adaptive gain T̂": ["ctrl/T_hat"]}),
 )

@@ -9,9 +9,7 @@ from __future__ import annotations
 from mjsmc.controllers import nonlinear_surface
 from mjsmc.loop import LoopConfig
 from mjsmc.plants import process_delay as pd
-from mjsmc.scenarios.base import Scenario, Signals, batched_params, ideal_loop, initial_states, matrix
-from mjsmc.signals import ConstantReference
-from mjsmc.statespace import StateSpacePlant
+from mjsmc.scenarios.base import Scenario, ideal_loop, linear_nominal, set_point_signals, state_space_plant
 
 _COMMON = {"kappa": 15.0, "k1": 10.0, "nu": 0.015, "T0": 0.0, "epsilon": 0.01, "R": 0.1, "psi": 10.0}
 DATA = {
@@ -37,23 +35,16 @@ VIEWS = {"state x": ["q"], "input u": ["u"], "s and σ": ["ctrl/s", "ctrl/sigma"
          "adaptive gain T̂": ["ctrl/T_hat"]}
 
 
-def plant(members: list[dict], loop: LoopConfig) -> StateSpacePlant:
-    return StateSpacePlant(pd.dynamics, initial_states(members, "x", 3), 1,
-                           batched_params(pd.ProcessDelayParams, members), loop.control_period)
+plant = state_space_plant(pd.dynamics, pd.ProcessDelayParams, 3)
 
 
 def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
     """The adaptive SMC on the nonlinear (6.23) or linear (6.37) surface, designed on the nominal model."""
-    A, B = matrix(nominal, "A", (3, 3), "nominal"), matrix(nominal, "B", (3, 1), "nominal")
-    return nonlinear_surface.design(loop.control_period, A, B, gains)
-
-
-def signals(data: dict) -> Signals:
-    return Signals(ConstantReference(tuple(data["reference"]["value"])))
+    return nonlinear_surface.design(loop.control_period, *linear_nominal(nominal, 3), gains)
 
 
 SCENARIOS = (
     Scenario("process-delay", "6.2.3.1", "process with delay (6.29)-(6.31), unit step under f_m = 0.5 sin(10t): "
              "adaptive SMC on the nonlinear surface vs three linear surfaces (Table 6.1)",
-             DATA, plant, controller, signals, ("x1", "x2", "x3"), VIEWS),
+             DATA, plant, controller, set_point_signals, ("x1", "x2", "x3"), VIEWS),
 )

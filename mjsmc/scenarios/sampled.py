@@ -12,9 +12,7 @@ import math
 from mjsmc.controllers import discrete_ism
 from mjsmc.loop import LoopConfig
 from mjsmc.plants import sampled_examples as se
-from mjsmc.scenarios.base import Scenario, Signals, batched_params, ideal_loop, initial_states, matrix
-from mjsmc.signals import ConstantReference
-from mjsmc.statespace import StateSpacePlant
+from mjsmc.scenarios.base import Scenario, ideal_loop, linear_nominal, matrix, set_point_signals, state_space_plant
 
 _SISO = {"far_pole": 0.1, "R": 10.0, "psi": 9.0}
 DISCRETE_SISO = {
@@ -61,33 +59,21 @@ VIEWS = {"state x": ["q"], "input u": ["u"], "σ(k)": ["ctrl/sigma"], "d̂(k)": 
          "Υ": ["ctrl/upsilon"], "u_c and u_eq": ["ctrl/u_c", "ctrl/u_eq"]}
 
 
-def siso_plant(members: list[dict], loop: LoopConfig) -> StateSpacePlant:
-    return StateSpacePlant(se.siso_dynamics, initial_states(members, "x", 3), 1,
-                           batched_params(se.SISOParams, members), loop.control_period)
-
-
-def mimo_plant(members: list[dict], loop: LoopConfig) -> StateSpacePlant:
-    return StateSpacePlant(se.mimo_dynamics, initial_states(members, "x", 3), 2,
-                           batched_params(se.MIMOParams, members), loop.control_period)
+siso_plant = state_space_plant(se.siso_dynamics, se.SISOParams, 3)
+mimo_plant = state_space_plant(se.mimo_dynamics, se.MIMOParams, 3, nu=2)
 
 
 def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
     """The discrete ISM (6.57) or CNF-ISM (6.66), designed on the ZOH model of the nominal plant."""
-    A = matrix(nominal, "A", (3, 3), "nominal")
-    B = matrix(nominal, "B", None, "nominal")
-    C = matrix(nominal, "C", (1, 3), "nominal")
-    return discrete_ism.design(loop.control_period, A, B, C, gains)
-
-
-def signals(data: dict) -> Signals:
-    return Signals(ConstantReference(tuple(data["reference"]["value"])))
+    A, B = linear_nominal(nominal, 3, None)
+    return discrete_ism.design(loop.control_period, A, B, matrix(nominal, "C", (1, 3), "nominal"), gains)
 
 
 SCENARIOS = (
     Scenario("discrete-siso", "6.3.4.1", "SISO plant (6.77)-(6.78) from x(0) = [-1, 1, 1] under 0.3 sin(2πt), "
              "sampled at τ = 0.01 s: discrete CNF-ISM (6.66) vs three discrete ISM (6.57) (Table 6.4)",
-             DISCRETE_SISO, siso_plant, controller, signals, ("x1", "x2", "x3"), VIEWS),
+             DISCRETE_SISO, siso_plant, controller, set_point_signals, ("x1", "x2", "x3"), VIEWS),
     Scenario("discrete-mimo", "6.3.4.3", "MIMO plant (6.90)-(6.91) from x(0) = [1, 1, -1], sampled at "
              "τ = 0.001 s: discrete CNF-ISM (6.66) vs Abidi et al.'s discrete ISM (Table 6.5)",
-             DISCRETE_MIMO, mimo_plant, controller, signals, ("x1", "x2", "x3"), VIEWS),
+             DISCRETE_MIMO, mimo_plant, controller, set_point_signals, ("x1", "x2", "x3"), VIEWS),
 )

@@ -14,9 +14,7 @@ from __future__ import annotations
 from mjsmc.controllers import nonlinear_surface
 from mjsmc.loop import LoopConfig
 from mjsmc.plants import ship_roll as sr
-from mjsmc.scenarios.base import Scenario, Signals, batched_params, ideal_loop, initial_states, matrix
-from mjsmc.signals import ConstantReference
-from mjsmc.statespace import StateSpacePlant
+from mjsmc.scenarios.base import Scenario, ideal_loop, linear_nominal, set_point_signals, state_space_plant
 
 _COMMON = {"F": [25.0, 4.0], "rho": 50.0, "psi": 100.0, "kappa": 30.0, "k1": 20.0, "nu": 4.0,
            "T0": 0.0, "epsilon": 0.01}
@@ -40,23 +38,16 @@ VIEWS = {"state x": ["q"], "input u": ["u"], "s and σ": ["ctrl/s", "ctrl/sigma"
          "adaptive gain T̂": ["ctrl/T_hat"]}
 
 
-def plant(members: list[dict], loop: LoopConfig) -> StateSpacePlant:
-    return StateSpacePlant(sr.dynamics, initial_states(members, "x", 3), 1,
-                           batched_params(sr.ShipRollParams, members), loop.control_period)
+plant = state_space_plant(sr.dynamics, sr.ShipRollParams, 3)
 
 
 def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
     """The adaptive SMC on the nonlinear surface (6.23) with the printed or the (6.9) P."""
-    A, B = matrix(nominal, "A", (3, 3), "nominal"), matrix(nominal, "B", (3, 1), "nominal")
-    return nonlinear_surface.design(loop.control_period, A, B, gains)
-
-
-def signals(data: dict) -> Signals:
-    return Signals(ConstantReference(tuple(data["reference"]["value"])))
+    return nonlinear_surface.design(loop.control_period, *linear_nominal(nominal, 3), gains)
 
 
 SCENARIOS = (
     Scenario("ship-roll", "6.2.4", "ship roll (6.38)-(6.39) from x(0) = [0.1, 0, 0] under f_m = sin(10t): "
              "adaptive SMC on the nonlinear surface Υ = −50 exp(−100 y²) (Table 6.2)",
-             DATA, plant, controller, signals, ("x1", "x2", "x3"), VIEWS),
+             DATA, plant, controller, set_point_signals, ("x1", "x2", "x3"), VIEWS),
 )

@@ -14,8 +14,7 @@ from mjsmc.controllers.observers import LinearESO
 from mjsmc.errors import ConfigError
 from mjsmc.loop import LoopConfig
 from mjsmc.plants import vtol
-from mjsmc.scenarios.base import Scenario, Signals, ideal_loop, initial_states, matrix, params_of
-from mjsmc.signals import ConstantReference
+from mjsmc.scenarios.base import Scenario, ideal_loop, initial_states, linear_nominal, params_of, set_point_signals
 
 _TABLE_4_5 = {f: float(getattr(vtol.ACTUAL, f)) for f in vtol.VTOLParams.__dataclass_fields__ if not f.startswith("_")}
 
@@ -76,7 +75,7 @@ def plant(members: list[dict], loop: LoopConfig):
 def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
     """LESO (4.134)-(4.137) + the adaptive SMC (4.22) with Levant's ṡ (4.138), or a first-order SMC."""
     h, g = loop.control_period, gains
-    A, B = matrix(nominal, "A", (2, 2), "nominal"), matrix(nominal, "B", (2, 1), "nominal")
+    A, B = linear_nominal(nominal, 2)
     if name == "asmc":
         law = AdaptiveSMCLaw(A, B[:, 0], h, c=g["c"], kappa=g["kappa"], k1=g["k1"], rate=g["rate"], T0=g["T0"],
                              epsilon=g["eps"], sdot=g["sdot"], levant_gains=g["levant_gains"],
@@ -87,16 +86,12 @@ def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
     return ObserverBasedSMC(law, observer, h, name=name)
 
 
-def signals(data: dict) -> Signals:
-    return Signals(ConstantReference(tuple(data["reference"]["value"])))
-
-
 SCENARIOS = (
     Scenario("vtol", "4.5", "1-DOF VTOL arm as (4.140) with f_m (4.141), LESO + Levant + adaptive SMC (4.22), "
-             "x(0) = [-0.45, 0]", data("vtol"), plant, controller, signals, ("pitch",), VIEWS),
+             "x(0) = [-0.45, 0]", data("vtol"), plant, controller, set_point_signals, ("pitch",), VIEWS),
     Scenario("vtol-mismatch", "4.5", "the VTOL with the plant's A and B 25 % larger than the controller's (Fig. 4.20)",
-             data("vtol", 1.25), plant, controller, signals, ("pitch",), VIEWS),
+             data("vtol", 1.25), plant, controller, set_point_signals, ("pitch",), VIEWS),
     Scenario("vtol-physical", "4.5", "the VTOL from Table 4.5's physical parameters with the motor's electrical lag; "
-             "nominal model k_t/(j R_m) (docs/vtol-model.md)", data("vtol-physical"), plant, controller, signals,
+             "nominal model k_t/(j R_m) (docs/vtol-model.md)", data("vtol-physical"), plant, controller, set_point_signals,
              ("pitch",), VIEWS),
 )

@@ -10,9 +10,7 @@ from __future__ import annotations
 from mjsmc.controllers.adaptive_pi_surface import AdaptivePISurfaceSMC, WenChengSMC
 from mjsmc.loop import LoopConfig
 from mjsmc.plants import vtol_aircraft as va
-from mjsmc.scenarios.base import Scenario, Signals, batched_params, ideal_loop, initial_states, matrix
-from mjsmc.signals import ConstantReference
-from mjsmc.statespace import StateSpacePlant
+from mjsmc.scenarios.base import Scenario, ideal_loop, linear_nominal, matrix, set_point_signals, state_space_plant
 
 DATA = {
     "plant": {"matched": 1.0, "mismatched": 1.0},            # scales of the perturbations ξ, p of (4.130)
@@ -39,24 +37,18 @@ DATA = {
 VIEWS = {"state x": ["q"], "inputs u": ["u"], "adaptive gains": ["ctrl/B_hat", "ctrl/phi2_hat"]}
 
 
-def plant(members: list[dict], loop: LoopConfig) -> StateSpacePlant:
-    return StateSpacePlant(va.dynamics, initial_states(members, "x", 4), 2, batched_params(va.VTOLParams, members),
-                           loop.control_period)
+plant = state_space_plant(va.dynamics, va.VTOLParams, 4, nu=2)
 
 
 def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
     """The adaptive PI-surface SMC (4.108)-(4.126) or Wen & Cheng's (4.127)-(4.129)."""
-    model = {"A": matrix(nominal, "A", (4, 4), "nominal"), "B": matrix(nominal, "B", (4, 2), "nominal"),
-             "Wg": matrix(nominal, "W_g", (2, 4), "nominal")}
+    A, B = linear_nominal(nominal, 4, 2)
+    model = {"A": A, "B": B, "Wg": matrix(nominal, "W_g", (2, 4), "nominal")}
     cls = AdaptivePISurfaceSMC if name == "proposed" else WenChengSMC
     return cls(loop.control_period, **gains, **model)
 
 
-def signals(data: dict) -> Signals:
-    return Signals(ConstantReference(tuple(data["reference"]["value"])))
-
-
 SCENARIOS = (
     Scenario("vtol-aircraft", "4.4", "linearised VTOL aircraft (4.130) from x(0) = [2, -2, 1, 1]: adaptive PI surface "
-             "vs Wen & Cheng", DATA, plant, controller, signals, ("x1", "x2", "x3", "x4"), VIEWS),
+             "vs Wen & Cheng", DATA, plant, controller, set_point_signals, ("x1", "x2", "x3", "x4"), VIEWS),
 )
