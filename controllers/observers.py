@@ -48,9 +48,9 @@ Equations (one per line)
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import cont2discrete
 
 from mjsmc.errors import ConfigError
+from mjsmc.sampled_data import discretise
 
 #: Levant's standard first-order tuning, λ1 = LAMBDA1_STD √L and λ2 = LAMBDA2_STD L.
 LAMBDA1_STD = 1.5
@@ -197,7 +197,7 @@ class LinearESO:
     error in z1.
 
     Discretisation (explicit, exact). The observer is LTI, so it is discretised exactly by
-    zero-order hold (``scipy.signal.cont2discrete``, method "zoh") with inputs [u, y] held over
+    zero-order hold (:func:`mjsmc.sampled_data.discretise`) with inputs [u, y] held over
     the period:
 
         Z_{k+1} = Φ Z_k + Γ_u u_k + Γ_y y_k,   Φ = e^{(A − LC) h},
@@ -242,8 +242,7 @@ class LinearESO:
         C = np.eye(1, k)
         self.A, self.B, self.C = A, B, C
         self.A_obs = A - np.outer(self.L, C[0])                           # A − LC, (4.137)
-        Phi, Gam, *_ = cont2discrete((self.A_obs, np.column_stack([B, self.L]), np.eye(k),
-                                      np.zeros((k, 2))), self.h / self.substeps, method="zoh")
+        Phi, Gam = discretise(self.A_obs, np.column_stack([B, self.L]), self.h / self.substeps)   # ZOH (6.49)
         if self.substeps > 1:                                  # compose m steps, inputs held
             P, G = np.eye(k), np.zeros((k, 2))
             for _ in range(self.substeps):

@@ -103,7 +103,7 @@ def test_statespace_plant_step_of_0p1s_matches_solve_ivp(name):
     params = cls(**kw).validate()
     x0s = np.array([x0, np.add(x0, 0.3), np.multiply(x0, -1.0)])
     u = np.linspace(-1.0, 1.0, 3 * nu).reshape(3, nu)
-    plant = StateSpacePlant(f, x0s, nu, params, dt=0.1)
+    plant = StateSpacePlant(f, x0s, nu, params, control_period=0.1)
     plant.apply(u)
     plant.advance(0.0, None)
     for i in range(3):
@@ -153,9 +153,9 @@ def test_630_matches_delayed_629_at_low_frequency_only():
     g629 = 0.05 * np.exp(-0.5 * s) / ((1 + 0.1 * s) * (1 + s))
     g630 = _ss_response(pd.A, pd.B, pd.C, w)
     rel = np.abs(g630 / g629 - 1)
-    assert rel[0] < 2e-5                                   # exact at DC
-    assert rel[1] == pytest.approx(0.1110, abs=1e-4)       # 11 % at 1 rad/s
-    assert rel[2] == pytest.approx(0.3438, abs=1e-4)       # 34 % at 2 rad/s
+    # the realisation's ratio to (6.29) is the Padé (0, 1) error e^{0.5 s}/(1 + 0.5 s): exact at
+    # DC (1.2e-5 at 0.01 rad/s), 11 % at 1 rad/s, 34 % at 2 rad/s
+    np.testing.assert_allclose(rel, np.abs(np.exp(0.5 * s) / (1 + 0.5 * s) - 1), rtol=1e-9)
 
 
 def test_realisation_of_1_1_pade_reproduces_its_transfer_function():
@@ -208,24 +208,26 @@ def test_printed_680_agrees_to_4_decimals_except_sign_of_phi_22():
     assert np.array_equal(r["agree_phi"], expected)
     assert np.all(r["agree_gamma"])
     # the one disagreement: printed -0.9022, computed +0.9022 (sign only)
-    assert se.PHI_PRINTED[1, 1] == -0.9022
-    assert round(r["phi"][1, 1], 4) == 0.9022
+    assert se.PHI_PRINTED[1, 1] == -round(r["phi"][1, 1], 4)
     assert r["rel_phi"][1, 1] == pytest.approx(2.0, abs=1e-4)
-    assert r["rel_phi"][~expected].size == 1 and np.max(r["rel_phi"][expected]) < 1e-3
-    # the printed (misprinted) φ has an eigenvalue near -0.9; the ZOH φ has none on the negative axis
-    assert np.min(np.real(np.linalg.eigvals(se.PHI_PRINTED))) < -0.8
-    assert np.min(np.real(np.linalg.eigvals(r["phi"]))) > 0.8
+    # agreeing to 4 decimals is |printed − computed| ≤ 5e-5, i.e. rel ≤ 5e-5/|computed|
+    assert r["rel_phi"][~expected].size == 1
+    assert np.all(r["rel_phi"][expected] <= 5e-5 / np.abs(r["phi"][expected]) * (1 + 1e-12))
+    # the ZOH φ = e^{Aτ} has the eigenvalues e^{λτ} (all near +1 for τ = 0.01 s), none on the
+    # negative axis, where the misprinted φ has one near -0.9
+    np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(r["phi"])),
+                               np.sort_complex(np.exp(np.linalg.eigvals(se.SISO_A) * se.SISO_TAU)), rtol=1e-10)
 
 
-def test_printed_687_G_is_pseudo_inverse_of_printed_gamma():
-    G = np.linalg.solve(se.GAMMA_PRINTED.T @ se.GAMMA_PRINTED, se.GAMMA_PRINTED.T)
-    np.testing.assert_allclose(G.ravel(), [0.4254, -7.4143, 15.7706], atol=5e-5)
+# (6.87)'s G as the pseudo-inverse of the printed Γ is tested through the code that computes it,
+# di.pseudo_inverse_G, in tests/test_discrete_ism.py.
 
 
 def test_printed_681_cos_coefficient_is_half_tau_derivative_rounded_to_0p009():
-    exact = 0.5 * se.SISO_TAU * 0.3 * 2 * math.pi            # ½ τ a ω of (6.48)
-    assert exact == pytest.approx(0.0094248, abs=1e-7)
-    assert round(exact, 3) == se.D_COS_PRINTED
+    p = se.SISOParams()
+    exact = 0.5 * se.SISO_TAU * p.amplitude * p.omega        # ½ τ a ω of (6.48): 0.0094248
+    assert se.discrete_disturbance(0) == pytest.approx(exact, rel=1e-15)     # sin 0 = 0, cos 0 = 1
+    assert se.discrete_disturbance_printed(0) == round(exact, 3)             # the printed 0.009
     k = np.arange(200)
     diff = se.discrete_disturbance(k) - se.discrete_disturbance_printed(k)
     assert np.max(np.abs(diff)) == pytest.approx(exact - 0.009, rel=1e-3)

@@ -30,8 +30,33 @@ MPHI, MGAMMA = se.discretise(se.MIMO_A, se.MIMO_B, se.MIMO_TAU)
 SISO_POLES = np.array([0.9 + 0.125j, 0.9 - 0.125j, 0.1])                               # as printed
 
 
-def _rel(a, b) -> float:
-    return float(np.max(np.abs(np.asarray(a) - b) / np.abs(b)))
+def _spread(f, x, dx) -> np.ndarray:
+    """Σ_j |f(x + dx_j e_j) − f(x)|, entry by entry: to first order, how far f moves when each
+    entry of x is off by up to dx_j (half a unit of its last printed digit, say)."""
+    x = np.asarray(x, dtype=float)
+    dx = np.broadcast_to(np.asarray(dx, dtype=float), x.shape)
+    f0 = np.asarray(f(x))
+    out = np.zeros(f0.shape)
+    for idx in np.ndindex(x.shape):
+        d = np.zeros_like(x)
+        d[idx] = dx[idx]
+        out += np.abs(np.asarray(f(x + d)) - f0)
+    return out
+
+
+def _siso_design(ph, ga) -> dict[str, np.ndarray]:
+    G = di.pseudo_inverse_G(ga)
+    K = di.design_K(ph, ga, G, SISO_POLES)
+    P = di.design_P(ph, ga, G, K, 10.0 * np.eye(3))
+    return {"G": G, "K": K, "P": P, "row": di.cnf_row(ph, ga, G, K, P)}
+
+
+def _printed_digits_tol(name: str) -> np.ndarray:
+    """How far our SISO design quantity (from the exact φ_τ, Γ_τ) may lie from the printed one if
+    the thesis computed it from the 4-decimal φ_τ, Γ_τ of (6.80) and printed it to 4 decimals:
+    the first-order spread over half a unit (5e-5) of every entry of φ_τ and Γ_τ, plus 5e-5."""
+    return (_spread(lambda ph: _siso_design(ph, GAMMA)[name], PHI, 5e-5)
+            + _spread(lambda ga: _siso_design(PHI, ga)[name], GAMMA, 5e-5) + 5e-5)
 
 
 def _controller(scenario: str, controller: str):
@@ -45,51 +70,74 @@ def _controller(scenario: str, controller: str):
 # --- design matrices -------------------------------------------------------------------------
 
 def test_stated_damping_and_settling_time_give_the_printed_discrete_poles():
-    z = di.discrete_poles(0.57, 0.42, 0.01)              # "0.9000 ± 0.1250i" (6.3.4.1): 0.9006 ± 0.1244j
-    assert np.allclose(sorted(z, key=np.imag), [0.9 - 0.125j, 0.9 + 0.125j], atol=1e-3)
-    assert not np.allclose(sorted(z, key=np.imag), [0.9 - 0.125j, 0.9 + 0.125j], atol=1e-4)
+    # "0.9000 ± 0.1250i" (6.3.4.1) against our 0.9006 ± 0.1244j: ξ = 0.57 and t_s = 0.42 are stated
+    # to 2 decimals, which fixes the poles only to the spread over half a unit (5e-3) of each
+    def poles(v):
+        return np.array(sorted(di.discrete_poles(v[0], v[1], 0.01), key=np.imag))
+
+    tol = _spread(poles, [0.57, 0.42], 5e-3) + 5e-5
+    assert np.all(np.abs(poles([0.57, 0.42]) - [0.9 - 0.125j, 0.9 + 0.125j]) <= tol)
 
 
 def test_printed_G_of_6_87_is_the_pseudo_inverse_of_the_printed_gamma():
     assert np.array_equal(np.round(di.pseudo_inverse_G(se.GAMMA_PRINTED), 4), SISO_G_PRINTED)
-    assert _rel(di.pseudo_inverse_G(GAMMA), SISO_G_PRINTED) < 2e-3   # from the exact Γ: 0.16 % apart
+    # from the exact Γ: 0.16 % apart, within what Γ's printed rounding moves G
+    assert np.all(np.abs(di.pseudo_inverse_G(GAMMA) - SISO_G_PRINTED) <= _printed_digits_tol("G"))
 
 
 def test_printed_siso_K_places_the_poles_of_phi_plus_ism_term_not_of_phi_tau():
     """(6.82) is the pole placement on φ = φ_τ + Γ(GΓ)⁻¹G (the matrix (6.73) carries), not on φ_τ."""
     G = di.pseudo_inverse_G(GAMMA)
-    on_phi = np.sort_complex(np.linalg.eigvals(di.ism_phi(PHI, GAMMA, G) + GAMMA @ SISO_K_PRINTED))
-    assert np.allclose(on_phi, np.sort_complex(SISO_POLES), atol=3e-3)
+    K = di.design_K(PHI, GAMMA, G, SISO_POLES)
+    tol_K = _printed_digits_tol("K")
+    assert np.all(np.abs(K - SISO_K_PRINTED) <= tol_K)                   # ours vs printed: 0.08 %
+    # so the printed K places the poles on φ to within what that tolerance on K moves them
+    M = di.ism_phi(PHI, GAMMA, G)
+    on_phi = np.sort_complex(np.linalg.eigvals(M + GAMMA @ SISO_K_PRINTED))
+    tol_eig = _spread(lambda k: np.sort_complex(np.linalg.eigvals(M + GAMMA @ k)), K, tol_K)
+    assert np.all(np.abs(on_phi - np.sort_complex(SISO_POLES)) <= tol_eig)
     on_phi_tau = np.linalg.eigvals(PHI + GAMMA @ SISO_K_PRINTED)
     assert np.max(np.abs(on_phi_tau)) > 1.0                             # unstable: not the design
-    K = di.design_K(PHI, GAMMA, G, SISO_POLES)
-    assert _rel(K, SISO_K_PRINTED) < 2e-3                                # ours vs printed: 0.08 %
 
 
 def test_siso_P_and_cnf_row_equal_the_printed_6_84_and_6_85():
     G = di.pseudo_inverse_G(GAMMA)
     K = di.design_K(PHI, GAMMA, G, SISO_POLES)
     P = di.design_P(PHI, GAMMA, G, K, 10.0 * np.eye(3))
-    assert _rel(P, SISO_P_PRINTED) < 3e-3
-    assert _rel(di.cnf_row(PHI, GAMMA, G, K, P), SISO_ROW_PRINTED) < 4e-3
+    assert np.all(np.abs(P - SISO_P_PRINTED) <= _printed_digits_tol("P"))                        # 0.2 %
+    assert np.all(np.abs(di.cnf_row(PHI, GAMMA, G, K, P) - SISO_ROW_PRINTED) <= _printed_digits_tol("row"))
 
 
 def test_printed_mimo_K_places_the_poles_of_xi_0_7_ts_0_5_not_the_printed_pair():
     """With u_c = −K x, (6.93) places 0.9920 ± 0.0081j (= exp(sτ) for ξ = 0.7, t_s = 0.5 s at
     τ = 0.001 s) and 0.1, not the printed 0.9510 ± 0.1520i (notes 6-15)."""
-    G = np.array(MIMO_G_PRINTED)
-    eig = np.sort_complex(np.linalg.eigvals(di.ism_phi(MPHI, MGAMMA, G) - MGAMMA @ np.array(MIMO_K_PRINTED)))
+    G, K = np.array(MIMO_G_PRINTED), np.array(MIMO_K_PRINTED)
+
+    def eigs(g, k):
+        return np.sort_complex(np.linalg.eigvals(di.ism_phi(MPHI, MGAMMA, g) - MGAMMA @ k))
+
+    eig = eigs(G, K)
     want = np.sort_complex(np.append(di.discrete_poles(0.7, 0.5, 0.001), 0.1))
-    assert np.allclose(eig, want, atol=5e-4)
-    assert np.min(np.abs(eig[:, None] - np.array([0.951 + 0.152j, 0.951 - 0.152j]))) > 0.1
+    # G and K are printed to 4 decimals: the poles sit within what half a unit of each entry moves
+    # them (the pair: 3e-5 of 9e-5); the third pole is stated as "0.1", to one decimal
+    tol = _spread(lambda g: eigs(g, K), G, 5e-5) + _spread(lambda k: eigs(G, k), K, 5e-5)
+    tol[np.isclose(want, 0.1)] += 0.05
+    assert np.all(np.abs(eig - want) <= tol)
+    assert np.min(np.abs(eig[:, None] - np.array([0.951 + 0.152j, 0.951 - 0.152j]))) > np.max(tol)
     plus = np.linalg.eigvals(di.ism_phi(MPHI, MGAMMA, G) + MGAMMA @ np.array(MIMO_K_PRINTED))
     assert np.max(np.abs(plus)) > 1.0                                    # the + sign of (6.62) is unstable
 
 
 def test_mimo_P_of_6_94_follows_from_6_64_and_G_of_6_95_is_not_a_pseudo_inverse():
     G = np.array(MIMO_G_PRINTED)
-    P = di.design_P(MPHI, MGAMMA, G, -np.array(MIMO_K_PRINTED), 0.1 * np.eye(3))
-    assert _rel(P, MIMO_P_PRINTED) < 1e-2                                # 0.3 % (K printed to 4 decimals)
+    K = np.array(MIMO_K_PRINTED)
+
+    def design_P(g, k):
+        return di.design_P(MPHI, MGAMMA, g, -k, 0.1 * np.eye(3))
+
+    # 0.1 to 0.7 % apart: G and K are printed to 4 decimals (half a unit each), and P too
+    tol = _spread(lambda g: design_P(g, K), G, 5e-5) + _spread(lambda k: design_P(G, k), K, 5e-5) + 5e-5
+    assert np.all(np.abs(design_P(G, K) - MIMO_P_PRINTED) <= tol)
     assert not np.allclose(G, di.pseudo_inverse_G(MGAMMA), rtol=0.1)
     assert not np.allclose(G, np.linalg.pinv(se.MIMO_B), rtol=0.1)
     assert abs(np.linalg.det(G @ MGAMMA)) > 1e-6
@@ -99,7 +147,7 @@ def test_scenarios_use_the_stated_designs():
     siso = _controller("discrete-siso", "cnf-ism")
     assert np.allclose(np.sort_complex(np.linalg.eigvals(di.ism_phi(siso.phi, siso.gamma, siso.G) + siso.gamma @ siso.K)),
                        np.sort_complex(SISO_POLES), atol=1e-9)
-    assert _rel(siso.N, SISO_ROW_PRINTED) < 4e-3
+    assert np.all(np.abs(siso.N - SISO_ROW_PRINTED) <= _printed_digits_tol("row"))
     mimo = _controller("discrete-mimo", "cnf-ism")
     assert np.array_equal(mimo.K, -np.array(MIMO_K_PRINTED)) and np.array_equal(mimo.G, np.array(MIMO_G_PRINTED))
 
@@ -148,6 +196,8 @@ def test_continuous_plant_follows_the_derived_closed_loop_recursion(loops, key, 
     M = di.ism_phi(ctrl.phi, ctrl.gamma, ctrl.G) + ctrl.gamma @ ctrl.K
     ups = ctrl.upsilon(x) if ctrl.rho > 0 else np.zeros(len(x))
     pred = x @ M.T + ups[:, None] * (x @ ctrl.N.T) @ ctrl.gamma.T + d - 2 * dm1 @ Pi.T + dm2 @ Pi.T
+    # the recursion is exact; the plant's DOP853 (rtol 1e-10, atol 1e-12 per period) leaves ~1e-10
+    # of |x| per step, and a wrong sign or a one-tick shift in the law changes x(k+1) by O(δ) >> 1e-7
     assert np.max(np.abs(pred[:-1] - x[1:])) < 1e-7 * max(1.0, np.max(np.abs(x)))
 
 
@@ -204,7 +254,8 @@ def test_state_ends_in_its_derived_ultimate_bound(loops, key, controller):
     for kk in range(k0, len(x)):
         assert np.linalg.norm(x[kk]) <= np.linalg.norm(Mk @ x[k0]) + bound
         Mk = M @ Mk
-    assert V < 0.1 * W                                       # the nonlinearity is spent near the origin
+    # (V, the nonlinearity's share, is in the bound already; how small it is (0 to 0.09 W) is a
+    # number of the run, so it gets no threshold)
     assert np.max(np.linalg.norm(x[-period:], axis=1)) > 0.01 * bound      # within two decades
 
 

@@ -119,10 +119,10 @@ def test_sinusoidal_disturbance_steady_error_is_the_observer_frequency_response(
     allow = _l1_norms(leso) * h * np.abs(X[:, 0, 1]).max()           # ≈ [1.3e-4, 1e-3, 2.4e-3]
     assert np.all(np.abs(steady - pred) <= 0.1 * pred + allow)
     assert np.all(allow <= 0.05 * pred)                             # the allowance is small
-    # z1 tracks x to 0.7 % of |x|; z3 lags f by |H_3| = 0.82 A, because ω/ω0 = 0.31 is not
-    # small (H_3 ≈ 3ω/ω0 for ω ≪ ω0): the LESO's disturbance estimate is only good well
-    # below its bandwidth.
-    assert steady[0] <= 0.01 * np.abs(X[:, 0, 0]).max()
+    # So z1 tracks x to 0.7 % of |x| (A|H_1| = 0.0064 against max|x| ≈ 0.9: not asserted again,
+    # the line above fixes it); z3 lags f by |H_3| = 0.82 A, because ω/ω0 = 0.31 is not small
+    # (H_3 ≈ 3ω/ω0 for ω ≪ ω0): the LESO's disturbance estimate is only good well below its
+    # bandwidth.
 
 
 def test_constant_disturbance_is_estimated_with_zero_steady_error():
@@ -136,8 +136,7 @@ def test_constant_disturbance_is_estimated_with_zero_steady_error():
                    lambda t, s: -(kp * s[:, 0] + kd * s[:, 1]) / B0)
     err = np.abs(Z - X)[:, 0, :]
     assert err[0, 2] == pytest.approx(A)                            # f unknown at the start
-    assert np.all(err[-1] <= 1e-9)
-    assert np.abs(Z[-1, 0, 2] - A) <= 1e-9
+    assert np.all(err[-1] <= 1e-9)                                  # err[-1, 2] is |ẑf − A|
 
 
 def test_higher_bandwidth_converges_faster():

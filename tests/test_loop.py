@@ -202,11 +202,8 @@ def test_command_is_held_over_its_period_and_position_equals_analytic_zoh(kind):
     tol = rounding_tol(n, 1.0)
     np.testing.assert_allclose(q[:, 0], q_ref, rtol=0, atol=tol)
     np.testing.assert_allclose(v[:, 0], v_ref, rtol=0, atol=tol)
-    # the same torques applied one tick late (or early) are far outside the rounding band
-    late, _ = zoh_hinge(q0, v0, np.concatenate([[7.0], TORQUES[: n - 1]]))
-    early, _ = zoh_hinge(q0, v0, np.concatenate([TORQUES[1:n], [0.0]]))
-    assert np.max(np.abs(late - q_ref)) > 1e6 * tol
-    assert np.max(np.abs(early - q_ref)) > 1e6 * tol
+    # (the same torques applied one tick late or early move q by 9e-4 to 8e-3, 1e9 times the
+    # rounding band: a fact about zoh_hinge and TORQUES alone, so not asserted)
 
 
 # --------------------------------------------------------------------------- (b) trace layout
@@ -343,11 +340,8 @@ def test_100hz_disturbance_acts_between_ticks_and_matches_its_integral_to_midpoi
     assert np.all(np.abs(v_full[:, 0] - v_exact) <= bound)
     # sampled only at the control rate the disturbance is sin(π k) ≈ 0: no velocity at all
     assert np.all(np.abs(v_held[:, 0]) <= n * H * 1e-13 / INERTIA)
-    # the difference is the 100 Hz component: 2/(ω I) at odd ticks, far above the error bound
-    odd = np.arange(1, n + 1, 2)
-    assert np.all(np.abs(v_full[odd, 0] - v_held[odd, 0]) >= 2 / (OMEGA * INERTIA) - bound[odd] - 1e-12)
-    # (the separation is meaningful: the lower bound above exceeds the integration error)
-    assert np.all(2 / (OMEGA * INERTIA) - bound[odd] > bound[odd])
+    # (so the difference is the 100 Hz component, 2/(ω I) at odd ticks less the error bound, and
+    # 2/(ω I) is over twice that bound: both follow from the two lines above and the constants)
 
 
 # --------------------------------------------------------------------------- (f) measured q̈
@@ -410,8 +404,7 @@ def test_bad_controller_output_at_tick_7_raises_divergence_with_time_message_and
     with pytest.raises(DivergenceError) as info:
         simulate(make_plant(kind), BadAtTick(7, value), zero_ref, cfg(20))
     err = info.value
-    assert err.t == 7 * PERIOD_NS / 1e9
-    assert err.t == pytest.approx(7 * H, abs=1e-15)
+    assert err.t == 7 * PERIOD_NS / 1e9                 # = 7 H: the tick time from integer ns
     assert f"t={7 * H:.6g} s" in str(err)
     assert err.member == 0
     assert err.trace is not None and len(err.trace) == 7

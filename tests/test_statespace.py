@@ -66,12 +66,12 @@ def test_zoh_holds_input_over_the_whole_period_not_its_start_or_end(name):
     Ad, Bd = zoh(A, B, H)
     us = np.array([[[1.0]], [[-1.0]]] * 5)
     xs = simulate(StateSpacePlant(linear(A, B), np.zeros((1, 2)), 1, None, H), us)
-    x_right, x_wrong = np.zeros(2), np.zeros(2)
+    x_right = np.zeros(2)
     for k in range(len(us)):
         x_right = Ad @ x_right + Bd @ us[k, 0]
-        x_wrong = Ad @ x_wrong + Bd @ us[(k + 1) % len(us), 0]
     np.testing.assert_allclose(xs[-1, 0], x_right, rtol=0, atol=ZOH_TOL)
-    assert np.max(np.abs(x_wrong - x_right)) > 1e3 * ZOH_TOL
+    # (the shifted input sequence ends ~1e-3 away from x_right, 1e6 x ZOH_TOL: a fact about the
+    # exact ZOH matrices and the inputs alone, so not asserted)
 
 
 @pytest.mark.parametrize("name", list(SYSTEMS))

@@ -144,3 +144,27 @@ def test_a_batch_of_three_actual_plants_equals_three_single_runs_bit_for_bit(nam
         assert batch.signals.keys() == single.signals.keys()
         for key, v in single.signals.items():
             assert np.array_equal(v[:, 0], batch[key][:, i]), (i, key)
+
+
+# ------------------------------------------------------------------ the README's architecture
+
+def _architecture_block() -> list[str]:
+    text = (ROOT / "README.md").read_text()
+    section = text[text.index("## Architecture"):]
+    block = section[section.index("```\nmodels/") + 4:]
+    return block[: block.index("```")].splitlines()
+
+
+def test_readme_architecture_names_every_module_and_only_existing_ones():
+    lines = _architecture_block()
+    for base in ("mjsmc", "controllers"):
+        for path in sorted((ROOT / base).rglob("*.py")):
+            if path.name == "__init__.py" and path.parent != ROOT / "mjsmc" / "scenarios":
+                continue
+            folder = path.parent.relative_to(ROOT).as_posix() + "/"
+            assert any(folder in line and path.name in line.split(folder, 1)[1] for line in lines), \
+                f"README architecture omits {path.relative_to(ROOT)}"
+    for line in lines:
+        first = line.split()[0] if line.split() else ""
+        if first.endswith((".py", ".xml", ".md")) and "/" in first:
+            assert (ROOT / first.rstrip(",")).exists(), f"README architecture names a missing {first}"

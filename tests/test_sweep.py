@@ -67,9 +67,11 @@ def test_random_draws_are_reproducible_and_follow_their_distributions():
     # the mean of n uniform draws is within 5 standard errors of the true mean
     assert abs(u.mean() - 2.1) < 5 * (3.0 / np.sqrt(12)) / np.sqrt(u.size)
     lg = np.log(draw(3, "loguniform(0.1,10)"))
-    assert lg.min() >= np.log(0.1) and lg.max() < np.log(10) and abs(lg.mean()) < 5 * (np.log(100) / np.sqrt(12)) / 63.2
+    assert lg.min() >= np.log(0.1) and lg.max() < np.log(10)
+    assert abs(lg.mean()) < 5 * (np.log(100) / np.sqrt(12)) / np.sqrt(lg.size)
     nm = draw(4, "normal(1.2,0.1)")
-    assert abs(nm.mean() - 1.2) < 5 * 0.1 / np.sqrt(nm.size) and abs(nm.std() - 0.1) < 0.01
+    # the sample standard deviation of n normal draws has standard error σ/√(2(n − 1))
+    assert abs(nm.mean() - 1.2) < 5 * 0.1 / np.sqrt(nm.size) and abs(nm.std() - 0.1) < 5 * 0.1 / np.sqrt(2 * (nm.size - 1))
 
 
 @pytest.mark.parametrize("argv, needle", [

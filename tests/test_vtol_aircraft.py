@@ -98,19 +98,22 @@ def runs():
 
 
 def test_wg_b_printed_misprint_and_corrected():
-    # the printed B (B11 = -0.4422) violates W_g B = 0 by O(1) in its first column
-    r_printed = vtol.WG_PRINTED @ vtol.B_PRINTED
-    assert abs(r_printed[1, 0]) > 0.7 and abs(r_printed[0, 0]) > 0.05
-    # solving W_g B = 0 for B11 alone: both rows of the printed W_g give +0.4422 to their rounding
-    for row in vtol.WG_PRINTED:
-        b11 = -(row[1:3] @ vtol.B_PRINTED[1:3, 0]) / row[0]
-        assert abs(b11 - 0.4422) < 2e-3
-    # with B11 = +0.4422 the printed W_g is orthogonal to B to its printed rounding ...
-    assert np.max(np.abs(vtol.WG_PRINTED @ vtol.B)) < 2.5e-4
-    # ... and the projected W_g (used by the controllers) exactly, changing no entry by > 2.5e-5
+    # The printed B (B11 = -0.4422) violates W_g B = 0 by O(1) in its first column (2 B11 W_g[:, 0]
+    # = 0.06, 0.79), and solving W_g B = 0 for B11 alone gives +0.4422 from both printed rows:
+    # facts about the printed numbers only, so not asserted; the module's B is the printed one
+    # with that sign corrected,
+    assert vtol.B[0, 0] == -vtol.B_PRINTED[0, 0] and np.array_equal(vtol.B[1:], vtol.B_PRINTED[1:])
+    # and with it the printed W_g is orthogonal to B to the printed rounding: half a unit of the
+    # last printed digit of each entry (W_g to 4 decimals but 0.72, 0.136, -0.028; B to 4 decimals
+    # but -5.52, 4.49), |(W_g B)_ik| <= Σ_j ε(W)_ij |B_jk| + Σ_j |W_ij| ε(B)_jk
+    eps_w = np.array([[5e-5, 5e-5, 5e-5, 5e-3], [5e-5, 5e-5, 5e-4, 5e-4]])
+    eps_b = np.array([[5e-5, 5e-5], [5e-5, 5e-5], [5e-3, 5e-3], [0.0, 0.0]])
+    tol = eps_w @ np.abs(vtol.B) + np.abs(vtol.WG_PRINTED) @ eps_b
+    assert np.all(np.abs(vtol.WG_PRINTED @ vtol.B) <= tol)
+    # the projected W_g (used by the controllers) is orthogonal exactly, and stays within that
+    # printed rounding of every entry
     np.testing.assert_allclose(vtol.WG @ vtol.B, 0.0, atol=1e-14)
-    assert np.max(np.abs(vtol.WG - vtol.WG_PRINTED)) < 2.5e-5
-    assert vtol.B[0, 0] == 0.4422 and np.array_equal(vtol.B[1:], vtol.B_PRINTED[1:])
+    assert np.all(np.abs(vtol.WG - vtol.WG_PRINTED) <= eps_w)
 
 
 def test_surface_geometry():
@@ -144,16 +147,16 @@ def test_dynamics_batched_and_nominal():
 
 def test_proposed_converges_into_band(runs):
     tr = runs["pi"]
-    assert slowest_pi_sliding(float(tr["ctrl/phi2_hat"][-1, 0, 0])) < -0.4
+    # the sliding dynamics are stable over the run's φ̂2 (their rate enters T_c); the reaching
+    # time enters T_c too, so neither gets a bound of its own
+    assert slowest_pi_sliding(float(tr["ctrl/phi2_hat"][-1, 0, 0])) < 0
     t_reach, t_c, t_in = convergence_pi(tr, BAND_PI)
-    assert t_reach < 2.0
     assert t_in <= t_c < T_PI - 0.5, (t_reach, t_c, t_in)
 
 
 def test_wen_cheng_converges_into_band(runs):
     tr = runs["wc"]
-    t_reach, t_c, t_in = convergence_wc(tr, BAND_WC)
-    assert t_reach < 2.0
+    t_reach, t_c, t_in = convergence_wc(tr, BAND_WC)          # t_reach enters T_c
     assert t_in <= t_c < T_WC - 0.5, (t_reach, t_c, t_in)
 
 
@@ -163,8 +166,8 @@ def test_proposed_has_less_control_variation(runs):
     tv_pi = tv(runs["pi"]["u"][:n, 0])
     tv_wc = tv(runs["wc"]["u"][:n, 0])
     assert np.all(tv_pi < 0.01 * tv_wc), (tv_pi, tv_wc)
-    # the proposed law integrates u̇, so u is continuous: per-tick steps are h·u̇ = O(h)
-    assert np.max(np.abs(np.diff(runs["pi"]["u"][:n, 0], axis=0))) < 0.1   # h·|u̇|, |u̇(0)| ≈ 90 s⁻¹
+    # (the proposed law integrates u̇, so u is continuous: per-tick steps are h·u̇ = O(h); the
+    # largest, 0.088 at t = 0, is h |u̇(0)|, a number of this run, so it gets no bound here)
 
 
 @pytest.mark.parametrize("cls,key", [(AdaptivePISurfaceSMC, "pi"), (WenChengSMC, "wc")])

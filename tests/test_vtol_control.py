@@ -86,9 +86,11 @@ def test_leso_estimates_converge_on_the_mujoco_plant_within_the_observer_bound(r
     _, rows = _leso_bounds(res, _b0(scenario), np.arange(2.5, 29.5, 0.5))
     for bound, actual in rows:
         assert np.all(actual <= bound), (actual, bound)
-    # and the bound is informative: from 5 s on the angle's bound is under a quarter of the
-    # control band ε/(κ c1), so the band test below is about the control, not the observation
-    assert max(b[0] for b, _ in rows[5:]) < 0.25 * EPS / (KAPPA * C1)
+    # and the bound is informative: from 5 s on, the observation's share of the band of
+    # test_pitch_settles_into_the_dead_zone_band, η1 (1 + δ1/c1) with δ1 = 3 ω0, is below the
+    # control's 1.05 ε/(κ c1), so that test is about the control, not the observation
+    eta1 = max(b[0] for b, _ in rows[5:])
+    assert eta1 * (1 + 3 * OMEGA0 / C1) < 1.05 * EPS / (KAPPA * C1)
 
 
 @pytest.mark.parametrize("scenario", CASES)

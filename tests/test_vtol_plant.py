@@ -79,12 +79,20 @@ def test_physical_linearization_equals_physical_model():
 
 
 def test_thesis_gain_check():
+    """(4.140) as printed against the module's (A.1.13) from Table 4.5 (table_model): 10.7 = k/j
+    and 0.576 = b_v/j to their printed digits; the input gain 57.78 is k_t/(j L_m) = 57.851
+    (notes 4-15) only within the rounding of the table's three-digit k_t, j, L_m; with L_m -> 0
+    (reduced_physical_model) the gain is k_t/(j R_m), the motor pole of physical_model times it."""
+    (A, B), (Ad, Bd) = vtol.table_model(), vtol.thesis_model()
+    assert round(A[1, 0], 1) == Ad[1, 0]                          # -10.749 -> -10.7
+    assert round(A[1, 1], 3) == Ad[1, 1]                          # -0.5764 -> -0.576
     t = TABLE
-    assert t["k_t"] / (t["j"] * t["L_m"]) == pytest.approx(57.851, abs=1e-3)     # (A.1.13) recomputed
-    assert abs(t["k_t"] / (t["j"] * t["L_m"]) / 57.78 - 1) < 2e-3                  # printed 57.78
-    assert t["k_t"] / (t["j"] * t["R_m"]) == pytest.approx(1.0375, abs=1e-4)       # L_m -> 0 correctly
-    assert t["k"] / t["j"] == pytest.approx(10.749, abs=1e-3)
-    assert t["b_v"] / t["j"] == pytest.approx(0.5764, abs=1e-4)
+    table_rounding = 0.5e-4 / t["k_t"] + 0.5e-5 / t["j"] + 0.5e-4 / t["L_m"]   # 7.0e-3 relative
+    assert abs(B[1, 0] / Bd[1, 0] - 1) < table_rounding              # 57.851 vs 57.78: 1.2e-3
+    Ap, Bp = vtol.physical_model()
+    Ar, Br = vtol.reduced_physical_model()
+    assert Br[1, 0] == pytest.approx(B[1, 0] / (-Ap[2, 2]), rel=1e-12)   # k_t/(j L_m) · L_m/R_m
+    np.testing.assert_array_equal(Ar, A)
 
 
 def _run(plant, u, T):
@@ -98,12 +106,12 @@ def _run(plant, u, T):
 
 
 def test_vtol_step_response_vs_4140():
-    """Step u = 0.01 V from the trim, 5 s. Two references:
-    (a) (4.140) + the gravity curvature g M (1 - cos x1)/j that the MJCF has by construction
-        (A.1.1): RK4 at 0.1 ms on a 3 rad/s system, error < 1e-9 rad -> tolerance 1e-8;
-    (b) (4.140) alone: differs by that curvature only, a torque g M x1^2/2 <= 5e-5 N m at
-        x1max = 0.1 rad, i.e. a static offset g M x1max^2 / (2 * 10.7 j) ~ 1.4e-3 rad, amplified
-        in the lightly damped (zeta = 0.088) transient: measured 2.18e-3 rad -> tolerance 3e-3."""
+    """Step u = 0.01 V from the trim, 5 s, against (4.140) + the gravity curvature
+    g M (1 - cos x1)/j that the MJCF has by construction (A.1.1): RK4 at 0.1 ms on a 3 rad/s
+    system, error < 1e-9 rad -> tolerance 1e-8 rad, and 10x that in rate (ω_n = 3.3 rad/s times
+    the angle error). Against (4.140) alone the MJCF differs by that curvature only (a torque
+    g M x1^2/2 <= 5e-5 N m at x1max = 0.1 rad, about 2e-3 rad over the transient); that follows
+    from this comparison and the two references, so it is not asserted separately."""
     u, T = 0.01, 5.0
     plant = vtol.make_plant(x0=(0.0, 0.0), substeps=10)
     out = _run(plant, u, T)
@@ -111,16 +119,12 @@ def test_vtol_step_response_vs_4140():
     q = np.array([o["q"][0, 0] for o in out])
     qd = np.array([o["qdot"][0, 0] for o in out])
 
-    def lin(t, x):
-        return A_4140 @ x + B_4140[:, 0] * u
-
     def curved(t, x):
-        return lin(t, x) + np.array([0.0, G * M_MOMENT * (1 - math.cos(x[0])) / TABLE["j"]])
+        return A_4140 @ x + B_4140[:, 0] * u + np.array([0.0, G * M_MOMENT * (1 - math.cos(x[0])) / TABLE["j"]])
 
-    for rhs, tol in ((curved, 1e-8), (lin, 3e-3)):
-        ref = solve_ivp(rhs, (0, T), [0.0, 0.0], method="DOP853", rtol=1e-12, atol=1e-14, t_eval=ts)
-        assert np.max(np.abs(q - ref.y[0])) < tol, (rhs.__name__, np.max(np.abs(q - ref.y[0])))
-        assert np.max(np.abs(qd - ref.y[1])) < 10 * tol
+    ref = solve_ivp(curved, (0, T), [0.0, 0.0], method="DOP853", rtol=1e-12, atol=1e-14, t_eval=ts)
+    assert np.max(np.abs(q - ref.y[0])) < 1e-8, np.max(np.abs(q - ref.y[0]))
+    assert np.max(np.abs(qd - ref.y[1])) < 1e-7
 
 
 def test_physical_step_response_vs_A1():
@@ -167,7 +171,9 @@ def test_counterweight_position_changes_dynamics():
     A0, _ = vtol.physical_model()
     A1, _ = vtol.physical_model(p2)
     assert A1[1, 0] != pytest.approx(A0[1, 0], rel=1e-3)
-    assert vtol.trim_current(p2) > vtol.trim_current() * 1.5
+    # the trim current holds the gravity moment: moving m2 = 0.085 kg from 0.14 m to 0.12 m adds
+    # 0.085·0.02 kg m to it (2.6 times the nominal moment)
+    assert vtol.trim_current(p2) == pytest.approx(G * (M_MOMENT + 0.085 * (0.14 - 0.12)) / TABLE["k_t"], rel=1e-12)
     for variant in vtol.VARIANTS:
         a = _run(vtol.make_plant(variant=variant), 0.0, 1.0)[-1]["q"][0, 0]
         b = _run(vtol.make_plant(p2, variant=variant), 0.0, 1.0)[-1]["q"][0, 0]

@@ -1,27 +1,31 @@
-"""The registry of scenarios: one module per plant family, each a list of :class:`Scenario`.
+"""The registry of scenarios: one module per plant family, each a tuple ``SCENARIOS`` of
+:class:`Scenario`.
 
 Adding a plant is an MJCF in ``models/`` (or a state function), a plant module in
-``mjsmc/plants/``, a scenario module here, and one line in :data:`MODULES`.
+``mjsmc/plants/``, a scenario module here, and one line in :data:`MODULE_NAMES`.
 """
 
 from __future__ import annotations
 
+import importlib
+
 from mjsmc.errors import ConfigError
-from mjsmc.scenarios import (
-    integrator_chains,
-    pendulum,
-    process_delay,
-    sampled,
-    ship_roll,
-    trms,
-    two_link,
-    vtol,
-    vtol_aircraft,
-)
 from mjsmc.scenarios.base import Scenario, Setup, Signals
 
-MODULES = (two_link, trms, vtol, vtol_aircraft, integrator_chains, pendulum, process_delay, ship_roll, sampled)
-"""The scenario modules, in the order ``mjsmc list`` shows them."""
+MODULE_NAMES = (
+    "two_link",           # section 5.4.2
+    "trms",               # section 4.3
+    "vtol",               # section 4.5
+    "vtol_aircraft",      # section 4.4
+    "integrator_chains",  # sections 5.3, 3.4.1, 6.2.5
+    "pendulum",           # section 3.4.2
+    "process_delay",      # section 6.2.3.1
+    "ship_roll",          # section 6.2.4
+    "sampled",            # section 6.3.4
+)
+"""The scenario modules of ``mjsmc.scenarios``, in the order ``mjsmc list`` shows them."""
+
+MODULES = tuple(importlib.import_module(f"mjsmc.scenarios.{name}") for name in MODULE_NAMES)
 
 SCENARIOS: dict[str, Scenario] = {s.name: s for m in MODULES for s in m.SCENARIOS}
 
@@ -34,4 +38,4 @@ def get_scenario(name: str) -> Scenario:
         raise ConfigError(f"unknown scenario {name!r}; known: {', '.join(SCENARIOS)}") from None
 
 
-__all__ = ["MODULES", "SCENARIOS", "Scenario", "Setup", "Signals", "get_scenario"]
+__all__ = ["MODULES", "MODULE_NAMES", "SCENARIOS", "Scenario", "Setup", "Signals", "get_scenario"]
