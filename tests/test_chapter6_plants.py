@@ -113,7 +113,7 @@ def test_statespace_plant_step_of_0p1s_matches_solve_ivp(name):
         np.testing.assert_allclose(plant.x[i], ref.y[:, -1], rtol=1e-8, atol=1e-10)
     # default (printed) parameters and the printed transcription give the same step
     ref0 = solve_ivp(lambda t, y: printed(t, y, u[0]), (0.0, 0.1), x0s[0], method="Radau", rtol=1e-12, atol=1e-13)
-    plant0 = StateSpacePlant(f, x0s[:1], nu, PLANTS[name][1], dt=0.1)
+    plant0 = StateSpacePlant(f, x0s[:1], nu, PLANTS[name][1], control_period=0.1)
     plant0.apply(u[:1])
     plant0.advance(0.0, None)
     np.testing.assert_allclose(plant0.x[0], ref0.y[:, -1], rtol=1e-8, atol=1e-10)
