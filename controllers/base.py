@@ -57,6 +57,12 @@ class Controller(ABC):
     def __init__(self, dt: float) -> None:
         self.dt = float(dt)
 
+    @property
+    def control_period(self) -> float:
+        """h [s]: the period at which ``update`` is called (``dt`` of the constructor; a
+        controller never sees the physics step)."""
+        return self.dt
+
     @abstractmethod
     def reset(self, t: float, meas: dict[str, np.ndarray], ref: np.ndarray) -> np.ndarray:
         """Initialise internal state; return the initial command (N, m)."""

@@ -168,3 +168,23 @@ def test_readme_architecture_names_every_module_and_only_existing_ones():
         first = line.split()[0] if line.split() else ""
         if first.endswith((".py", ".xml", ".md")) and "/" in first:
             assert (ROOT / first.rstrip(",")).exists(), f"README architecture names a missing {first}"
+
+
+@pytest.mark.parametrize("name", list(SCENARIOS))
+def test_plant_controller_and_loop_share_one_control_period(name):
+    scn = SCENARIOS[name]
+    for c in scn.controllers:
+        s = scn.setup(None, c, {"loop.control_rate": 2 * scn.data["loop"]["control_rate"]})
+        h = s.loop.control_period
+        assert h == 0.5 / scn.data["loop"]["control_rate"]
+        assert s.controller.control_period == h
+        assert s.plant.control_period == pytest.approx(h, rel=1e-12)
+
+
+def test_a_setup_whose_parts_disagree_on_the_control_period_is_refused():
+    from mjsmc.errors import ConfigError
+
+    s = SCENARIOS["two-link"].setup()
+    other = SCENARIOS["two-link"].setup(None, None, {"loop.control_rate": 400.0})
+    with pytest.raises(ConfigError, match="control period"):
+        replace(s, controller=other.controller)

@@ -73,7 +73,7 @@ class Setup:
     def __post_init__(self) -> None:
         h = self.loop.control_period
         for who, period in (("plant", getattr(self.plant, "control_period", h)),
-                            ("controller", getattr(self.controller, "dt", h))):
+                            ("controller", getattr(self.controller, "control_period", h))):
             if not math.isclose(period, h, rel_tol=1e-12):
                 raise ConfigError(f"the {who}'s control period {period!r} s differs from the loop's {h!r} s")
 
