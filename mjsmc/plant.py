@@ -21,11 +21,11 @@ Disturbance = Callable[[np.ndarray], np.ndarray]
 GeneralizedForce = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float], np.ndarray]
 """State-dependent generalised force of the plant itself (terms MuJoCo's rigid-body dynamics does
 not produce, e.g. rotor thrust from actuator states): ``f(qpos (N, nq), qvel (N, nv), act (N, na),
-ctrl (N, nu), dt) -> (N, nv)``, the force to hold over the next ``dt`` seconds from this state
-(``dt == 0``: the instantaneous force, used by ``measure``). The arrays are live views of the
+ctrl (N, nu), physics_dt) -> (N, nv)``, the force to hold over the next ``physics_dt`` seconds from
+this state (``physics_dt == 0``: the instantaneous force, used by ``measure``). The arrays are live views of the
 batch state: read them, do not keep or write them. ``mujoco.batch`` accepts no Python callbacks,
 so the force cannot be re-evaluated at the integrator's stages; it is evaluated once per physics
-step and held, and the function may look ahead over ``dt`` (the TRMS's returns its Simpson
+step and held, and the function may look ahead over ``physics_dt`` (the TRMS's returns its Simpson
 average over the step on predicted states, which makes the hold second order)."""
 
 

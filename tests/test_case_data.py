@@ -118,3 +118,16 @@ def test_the_sweep_rejects_a_bad_loop_setting_with_the_message_run_gives(capsys,
     sweep_err = capsys.readouterr().err.strip()
     assert len(run_err.splitlines()) == 1 and sweep_err == run_err
     assert not out.exists()
+
+
+@pytest.mark.parametrize("item", ["loop.noise_pos=-1", "loop.control_rate=300"])
+def test_the_issue_s_two_sweeps_fail_like_run_on_the_triple_integrator(capsys, tmp_path, item):
+    # `mjsmc sweep triple-integrator --grid plant.a=7,8 --set loop.noise_pos=-1 --duration 0.1` ran
+    # silently without noise; `--set loop.control_rate=300` ended in a traceback
+    assert main(["run", "triple-integrator", "--set", item, "--duration", "0.1"]) == 2
+    run_err = capsys.readouterr().err.strip()
+    out = tmp_path / "s.sqlite"
+    code = main(["sweep", "triple-integrator", "--grid", "plant.a=7,8", "--set", item, "--duration", "0.1",
+                 "--out", str(out), "--quiet"])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and err == run_err and "Traceback" not in err and not out.exists()

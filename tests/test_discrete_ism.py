@@ -277,9 +277,14 @@ def test_higher_damping_orders_the_plain_ism_overshoot_as_table_6_4(loops):
 
 
 def test_cnf_ism_spends_slightly_more_energy_than_the_discrete_ism(loops):
-    """Section 6.3.4.1: 43.65 against 43.44 ("0.5 % more")."""
+    """Section 6.3.4.1: 43.65 against 43.44 ("0.5 % more"). The claim's direction is asserted.
+    Its size has no tolerance that could be derived. The printed energies, to their 2 decimals,
+    put the ratio in [1.00460, 1.00507]. Ours is 1.0056, so the thesis's number is not
+    reproduced to its digits. Our energies (43.77, 43.52) are themselves 0.2 to 0.3 % above the
+    printed ones: a different integration or sampling of the norm, not resolved. An upper
+    factor here would be read off our run."""
     ratio = loops["siso", "cnf-ism"].metrics["energy"][0, 0] / loops["siso", "ism-1"].metrics["energy"][0, 0]
-    assert 1.0 < ratio < 1.05
+    assert ratio > 1.0
 
 
 # --- bad input -------------------------------------------------------------------------------

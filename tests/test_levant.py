@@ -52,6 +52,32 @@ def _envelope(a: float, b: float, sigmas, steps: int = 6000, burn: int = 1000, s
     return float(env.max())
 
 
+def _envelope_substeps(a: float, b: float, m: int, sigmas, steps: int = 6000, burn: int = 1000,
+                       seed: int = 0) -> float:
+    """As :func:`_envelope`, for m Euler substeps of δ = h/m per sample with the input
+    extrapolated along the last two samples (LevantDifferentiator, m > 1). For f̈ ≡ σL the slope
+    (f_k − f_{k−1})/h is ḟ_k − σLh/2. Let x = (z0 − f_k − jδḟ_k)/(L h²) and y = (z1 − ḟ_k)/(L h).
+    Substep j sees the error e/(L h²) = x + (j/m)σ/2 and maps
+    x ← x + (y − a|e|^{1/2} sign e)/m, y ← y − (b/m) sign e. After the m substeps the reported
+    estimate is off ḟ(t_k) by y (in L h). Moving the reference to t_{k+1} gives x ← x − σ/2 and
+    y ← y − σ. Again h and L drop out, so |z1 − ḟ| ≤ C_m(a, b) L h after the transient. For m = 1
+    this is the map of :func:`_envelope`."""
+    rng = np.random.default_rng(seed)
+    sig = np.repeat(np.asarray(sigmas, dtype=float), 16)
+    x, y = np.zeros(sig.size), rng.uniform(-3, 3, sig.size)
+    env = np.zeros(sig.size)
+    for k in range(steps):
+        x = x + 1e-6 * rng.uniform(-1, 1, sig.size)
+        for j in range(m):
+            e = x + (j / m) * sig / 2
+            s = np.sign(e)
+            x, y = x + (y - a * np.sqrt(np.abs(e)) * s) / m, y - b * s / m
+        if k >= burn:
+            env = np.maximum(env, np.abs(y))
+        x, y = x - sig / 2, y - sig
+    return float(env.max())
+
+
 SIGMAS = np.linspace(-1.0, 1.0, 41)
 C_STD = _envelope(1.5, 1.1, SIGMAS)   # ≈ 2.7 for Levant's standard gains
 
@@ -196,7 +222,13 @@ def test_thesis_vtol_gains_converge_on_a_signal_with_second_derivative_below_150
 def test_substeps_with_extrapolated_input_stay_first_order_and_gain_accuracy():
     # Substeps integrate (4.86) with the input extrapolated linearly from the last two samples,
     # off f by ≤ L h² over the period: a perturbation of size ε = L h² whose effect √(ε L) = L h
-    # is again first order. Fewer Euler kicks of λ2 h make the constant smaller.
+    # is again first order. Fewer Euler kicks of λ2 h make the constant smaller. The constant
+    # is derived from the substep map (_envelope_substeps): C_8 ≈ 0.40 against C_1 = C_STD ≈ 2.7.
+    # So the expected ratio e8/e1 is about C_8/C_1 ≈ 0.15. It is not asserted as a ratio, because
+    # e1's lower side (1.6 to 2.7 over σ, first test) is not derived. Instead, e8 must lie within
+    # its own derived level, with the same 25 % allowance for the sweep of σ as the first test,
+    # and below e1: the "gain accuracy" of the test's name, an ordering.
+    c8 = _envelope_substeps(1.5, 1.1, 8, SIGMAS)
     hs = (1e-3, 5e-4)
     e1, e8 = [], []
     for h in hs:
@@ -205,7 +237,8 @@ def test_substeps_with_extrapolated_input_stay_first_order_and_gain_accuracy():
             z = _run(LevantDifferentiator.from_lipschitz(L_SINE, h, substeps=m), f)[:, 0, 0]
             out.append(np.abs(z - W * np.cos(W * t))[t >= 1.0].max())
     assert 0.7 <= _order(hs, e8) <= 1.5
-    assert np.all(np.array(e8) < 0.5 * np.array(e1))
+    assert np.all(np.array(e8) <= 1.25 * c8 * L_SINE * np.array(hs))
+    assert np.all(np.array(e8) < np.array(e1))
 
 
 class _ConstAccelNominal:

@@ -153,8 +153,23 @@ def test_pi_surface_removes_the_pitch_offset_that_the_plain_surface_leaves():
 def test_second_order_smc_input_is_smoother_than_first_order_smc_on_the_same_surface():
     cfg = dict(c=[11.0, 7.0, 7.0], k1=1.0)
     adaptive = _run(_hs_law(), A_H, B_H, [0.0, 0.0, 0.0], 1.0, duration=20.0)
-    first = _run(FirstOrderSMCLaw(A_H, B_H, 0.01, K=0.7, **cfg), A_H, B_H, [0.0, 0.0, 0.0], 1.0, duration=20.0)
-    assert tv(adaptive["u"][:, 0, 0]) < 0.2 * tv(first["u"][:, 0, 0])
+    K = 0.7
+    first = _run(FirstOrderSMCLaw(A_H, B_H, 0.01, K=K, **cfg), A_H, B_H, [0.0, 0.0, 0.0], 1.0, duration=20.0)
+    u_a, u_f = adaptive["u"][:, 0, 0], first["u"][:, 0, 0]
+    # the claim is an ordering, with no factor to derive
+    assert tv(u_a) < tv(u_f)
+    # per tick, by construction: (4.22) integrates u̇, so each step is h|u̇|. The first-order law
+    # u = −(cB)⁻¹[cA E + k1 s + K sign s] jumps at every sign change of s. The jump is at least
+    # (2K − |cA ΔE + k1 Δs|)/|cB|, computed from the run and the gains. Every step of the
+    # adaptive input is below the smallest such jump.
+    c, k1 = np.array(cfg["c"]), cfg["k1"]
+    cB, cA = float(c @ B_H), c @ A_H
+    E, s = first["e"][:, 0, :], first["ctrl/s"][:, 0, 0]
+    flips = np.flatnonzero(s[1:] * s[:-1] < 0) + 1
+    jumps = np.abs(u_f[flips] - u_f[flips - 1])
+    cont = np.abs((E[flips] - E[flips - 1]) @ cA + k1 * (s[flips] - s[flips - 1]))
+    assert flips.size and np.all(jumps >= (2 * K - cont) / abs(cB) - 1e-12)
+    assert np.max(np.abs(np.diff(u_a))) < jumps.min()
 
 
 @pytest.mark.parametrize("source", ["nominal", "difference", "levant"])

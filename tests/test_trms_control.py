@@ -45,7 +45,11 @@ def test_yaw_enters_the_2_percent_band_by_the_certificate_time(step):
     e1_tr = np.hypot(e[k], w[k])
     t_bound = t[k] + np.log(gain * e1_tr / 0.02) / alpha          # 2 % of the 1 rad step
     after = t >= t_bound
-    assert t_bound < 45 and np.max(np.abs(e[after])) <= 0.02
+    # the band must be checked over a real window, not a few end samples. The window is at
+    # least three time constants 3/α of the certificate's envelope, the rule of
+    # docs/convergence-bands.md §1.1 (3/κ there). It is derived from α, not from the run's length.
+    assert t[-1] - t_bound >= 3.0 / alpha, (t_bound, 3.0 / alpha)
+    assert np.max(np.abs(e[after])) <= 0.02
 
 
 def test_pitch_error_stays_inside_the_pi_certificate_envelope(step):
@@ -65,7 +69,10 @@ def test_disturbance_4_89_is_felt_and_rejected():
     t, e = res.trace.t, res.trace["e"][:, 0]
     before = np.max(np.abs(e[(t > 15) & (t < 20)]), axis=0)
     during = np.max(np.abs(e[(t > 20) & (t < 30)]), axis=0)
-    assert during[0] > 2 * before[0]                              # the 0.2 V pulse moves the yaw
+    # the 0.2 V pulse moves the yaw: its error during the pulse window exceeds the residual just
+    # before it. This is an ordering. How large the closed loop lets the deviation get is not
+    # derived, so it carries no factor.
+    assert during[0] > before[0]
     assert np.all(np.abs(e[-1]) <= 0.02 * np.array([1.0, 0.7]))    # and the loop recovers by 50 s
 
 

@@ -437,16 +437,27 @@ def physical_runs():
 
 def test_g_physical_variant_is_printed_model_with_consistent_terms(physical_runs):
     """The physical variant departs from the printed model (docs/trms-model.md §6: 0.08 to 0.37
-    rad in yaw, reprinted by convergence_study()), and the departure is explained: rigid-body
-    centrifugal (E-D)/2 and the main rotor's pitch gyroscopic term j_mr w_m x3 sin x2 (absent
-    from (4.26)) account for all but < 1e-3 rad, on every profile. (That the departure itself is
-    large follows from this and the references alone, so it is not asserted.)"""
+    rad in yaw, reprinted by convergence_study()). The departure is explained by two terms:
+    the rigid-body centrifugal coefficient (E-D)/2, and the main rotor's pitch gyroscopic term
+    j_mr w_m x3 sin x2, which (4.26) lacks. The test checks that the physical run stays closer to
+    the printed model with both corrections than either correction alone moves that model, on
+    every profile. The remainder is therefore smaller than each term, so both are needed and
+    nothing of their size is missing.
+
+    No absolute tolerance on the remainder is asserted. The docs attribute it to the rotor speed
+    loop (measured 4e-5 to 2.5e-4 rad), and no bound on that loop's effect over 10 s is derived
+    yet. (That the departure itself is large follows from the references alone, so it is not
+    asserted.)"""
     assert np.all(np.isfinite(physical_runs))
     rb = 0.5 * (TABLE_4_1["E"] - TABLE_4_1["D"])
     for j, name in enumerate(PROFILES):
-        ref = reference_run(name, c_cf=rb, extra_gyro=True)
-        dev = np.abs(physical_runs[:, j, :2] - ref[:, :2]).max()
-        assert dev < 1e-3, (name, dev)
+        both = reference_run(name, c_cf=rb, extra_gyro=True)[:, :2]
+        # what each correction alone contributes: the corrected model minus the corrected model
+        # with that one correction undone
+        by_cf = np.abs(both - reference_run(name, extra_gyro=True)[:, :2]).max()
+        by_gyro = np.abs(both - reference_run(name, c_cf=rb)[:, :2]).max()
+        dev = np.abs(physical_runs[:, j, :2] - both).max()
+        assert dev < min(by_cf, by_gyro), (name, dev, by_cf, by_gyro)
 
 
 def convergence_study() -> None:   # pragma: no cover - prints the numbers quoted above

@@ -140,12 +140,22 @@ def test_nominal_override_changes_the_controller_not_the_plant():
     assert not np.array_equal(a.trace["u"][0], b.trace["u"][0])
 
 
-@pytest.mark.parametrize("source", ["nominal", "difference"])
+@pytest.mark.parametrize("source", [
+    pytest.param("nominal", marks=pytest.mark.xfail(strict=True, reason=(
+        "the nominal estimate M0⁻¹(τ − C0q̇ − G0) misses τ_d and the mass mismatch "
+        "(docs/thesis-notes.md 5-9): max|e| after the transient is ≈ 0.014 rad (joint 2), above "
+        "the scenario's 0.01 rad"))),
+    "difference"])
 def test_realisable_derivative_sources_still_track(source):
+    """The project's own tracking criterion (mjsmc/sweep/report.py): every channel's
+    max |e| after the scenario's transient (metrics.transient) is at most metrics.success_bound
+    (0.01 rad). No tighter bound is derived for these sources. The L h²/c bound above assumes the
+    exact q̈, and with an estimated q̈ the residual depends on the estimate's error in a way the
+    thesis does not bound."""
     res = mjsmc.run("two-link", "atsm", overrides={"controller.derivative": source})
-    after = res.trace.t >= 3.0
-    # the nominal estimate misses τ_d and the mass mismatch: a bounded, not vanishing, error
-    assert np.max(np.abs(res.trace["e"][after, 0])) < 0.05
+    bound = res.data["metrics"]["success_bound"]
+    err = res.metrics["max_error_after_transient"][0]
+    assert np.all(np.isfinite(err)) and np.all(err <= bound), (source, err)
 
 
 def test_default_scenario_data_is_the_thesis_case():

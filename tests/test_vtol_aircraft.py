@@ -165,9 +165,24 @@ def test_proposed_has_less_control_variation(runs):
     n = round(T * RATE) + 1
     tv_pi = tv(runs["pi"]["u"][:n, 0])
     tv_wc = tv(runs["wc"]["u"][:n, 0])
-    assert np.all(tv_pi < 0.01 * tv_wc), (tv_pi, tv_wc)
-    # (the proposed law integrates u̇, so u is continuous: per-tick steps are h·u̇ = O(h); the
-    # largest, 0.088 at t = 0, is h |u̇(0)|, a number of this run, so it gets no bound here)
+    assert np.all(tv_pi < tv_wc), (tv_pi, tv_wc)      # the claim is an ordering, with no factor
+    # Per tick, by construction. The proposed law integrates u̇, so each step is h‖u̇‖. Wen &
+    # Cheng's u = −s(t)A x − (B̂0 + B̂1‖x‖ + η) σ/‖σ‖ switches direction whenever σ_k·σ_{k−1} < 0.
+    # Two unit vectors with a negative dot product are more than √2 apart. So, with
+    # g = B̂0 + B̂1‖x‖ + η ≥ η, ‖Δ(g σ/‖σ‖)‖ > √2 min(g_k, g_{k−1}) ≥ √2 η. The jump is then
+    # ‖Δu‖ ≥ √2 η − ‖Δ(s(t)A x)‖, computed from the run and the gains. Every step of the
+    # proposed input is below the smallest such jump.
+    wc, pi = runs["wc"], runs["pi"]
+    ctrl = make(WenChengSMC)                            # the run's controller: its surface and η
+    g, eta = ctrl.geo, ctrl.eta
+    sig = wc["ctrl/sigma"][:n, 0]
+    rev = np.flatnonzero(np.sum(sig[1:] * sig[:-1], axis=1) < 0) + 1
+    sAx = g.sA_times(g.N(wc["ctrl/phi2_hat"][:n, 0, 0]), wc["q"][:n, 0])
+    u_wc, u_pi = wc["u"][:n, 0], pi["u"][:n, 0]
+    jumps = np.linalg.norm(u_wc[rev] - u_wc[rev - 1], axis=1)
+    lower = np.sqrt(2) * eta - np.linalg.norm(sAx[rev] - sAx[rev - 1], axis=1)
+    assert rev.size and np.all(jumps >= lower - 1e-12)
+    assert np.max(np.linalg.norm(np.diff(u_pi, axis=0), axis=1)) < jumps.min()
 
 
 @pytest.mark.parametrize("cls,key", [(AdaptivePISurfaceSMC, "pi"), (WenChengSMC, "wc")])

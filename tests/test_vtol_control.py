@@ -118,7 +118,21 @@ def test_adaptive_control_is_far_smoother_than_first_order_smc_that_tracks_bette
     SMC applies it. TV on every tick (a coarse grid would hide the chattering)."""
     a, f = runs[("vtol", "asmc")].trace, runs[("vtol", "smc1")].trace
     tv_a, tv_f = (metrics.tv(x["u"][:, 0, 0]) for x in (a, f))
-    assert tv_a < 0.1 * tv_f
+    assert tv_a < tv_f                   # the claim is an ordering, with no factor to derive
+    # per tick, by construction: (4.22) moves u by h|u̇| per tick. The first-order law
+    # u = −(cB)⁻¹[cA E + k1 s + K sign s] acts on the estimated E = [x̂1 − r, x̂2]. At every sign
+    # change of s it jumps by at least (2K − |cA ΔE + k1 Δs|)/|cB|, computed from the run and
+    # the gains. Every step of the adaptive voltage is below the smallest such jump.
+    from mjsmc.scenarios import get_scenario
+
+    law = get_scenario("vtol").setup(None, "smc1").controller.law
+    u_a, u_f, s = a["u"][:, 0, 0], f["u"][:, 0, 0], f["ctrl/s"][:, 0, 0]
+    E = f["ctrl/x_hat"][:, 0, :] - np.array([f["q_d"][0, 0, 0], 0.0])
+    flips = np.flatnonzero(s[1:] * s[:-1] < 0) + 1
+    jumps = np.abs(u_f[flips] - u_f[flips - 1])
+    cont = np.abs((E[flips] - E[flips - 1]) @ (law.c @ law.A) + law.k1 * (s[flips] - s[flips - 1]))
+    assert flips.size and np.all(jumps >= (2 * law.K - cont) / abs(law.cB) - 1e-12)
+    assert np.max(np.abs(np.diff(u_a))) < jumps.min()
     # the comparison is fair: the first-order SMC is not losing on tracking
     assert np.sum(np.abs(f["e"][:, 0, 0])) <= np.sum(np.abs(a["e"][:, 0, 0]))
 

@@ -110,7 +110,7 @@ class _Perturbation:
         self.jp = np.array([4.0 / 3.0 * p.m * p.l ** 2 for p in params])
         self.scale = np.array([p.delta_scale for p in params])
 
-    def __call__(self, qpos, qvel, act, ctrl, dt) -> np.ndarray:
+    def __call__(self, qpos, qvel, act, ctrl, physics_dt) -> np.ndarray:
         x1, x2 = qpos[:, 1], qvel[:, 1]
         # M = [[m_c + m, -m l cos x1], [-m l cos x1, 4/3 m l^2]] (hinge about -y); (M^-1)_pp = M_cc / det M
         det = self.mt * self.jp - (self.ml * np.cos(x1)) ** 2

@@ -475,9 +475,9 @@ class TRMSForce:
     """The :data:`mjsmc.plant.GeneralizedForce` of a TRMS batch.
 
     ``variant`` "trms": the Simpson average (Q(x0) + 4 Q(x_mid) + Q(x_end)) / 6 of
-    :func:`explicit_forces` over the coming physics step of length dt, with x_mid (RK2) and
+    :func:`explicit_forces` over the coming physics step of length physics_dt, with x_mid (RK2) and
     x_end (midpoint rule) predicted by (4.26) under the held input; the held average makes the
-    step second order (the start-of-step force alone would be first order). dt = 0 gives the
+    step second order (the start-of-step force alone would be first order). physics_dt = 0 gives the
     force at the state itself, so MuJoCo's qacc then equals (4.26) to rounding.
     "trms-physical": thrusts F_v(w_m), F_h(w_t) of the rotor joint speeds, and motor torques
     j (w'(x) x' + (w(x) - w_r) / ROTOR_TRACKING_TIME) on the rotor joints, at the step's
@@ -515,27 +515,27 @@ class TRMSForce:
                           "(warned once per plant)", RuntimeWarning, stacklevel=3)
         return ctrl
 
-    def __call__(self, qpos: np.ndarray, qvel: np.ndarray, act: np.ndarray, ctrl: np.ndarray, dt: float) -> np.ndarray:
+    def __call__(self, qpos: np.ndarray, qvel: np.ndarray, act: np.ndarray, ctrl: np.ndarray, physics_dt: float) -> np.ndarray:
         u = self._inputs(np.asarray(ctrl, dtype=float))
         x = np.concatenate([qpos[:, :2], qvel[:, :2], act], axis=1)
         p = self.params
         if self.variant == "trms":
-            if dt <= 0.0:
+            if physics_dt <= 0.0:
                 return _terms(x, u, p, rhs=False)[1]
             # Simpson average over the step, on states predicted with (4.26) itself:
-            # midpoint by RK2, end by the midpoint rule (each O(dt^3) locally)
+            # midpoint by RK2, end by the midpoint rule (each O(physics_dt^3) locally)
             f0, q0 = _terms(x, u, p)
-            fq, _ = _terms(x + (0.25 * dt) * f0, u, p, forces=False)
-            xm = x + (0.5 * dt) * fq
+            fq, _ = _terms(x + (0.25 * physics_dt) * f0, u, p, forces=False)
+            xm = x + (0.5 * physics_dt) * fq
             fm, qm = _terms(xm, u, p)
-            _, qe = _terms(x + dt * fm, u, p, rhs=False)
+            _, qe = _terms(x + physics_dt * fm, u, p, rhs=False)
             return (q0 + 4.0 * qm + qe) / 6.0
         # trms-physical: qpos/qvel = [yaw, pitch, main rotor, tail rotor]
         wr = qvel[:, 2:4].copy()
         xdot = np.empty((x.shape[0], 2))
         xdot[:, 0], xdot[:, 1] = (u[:, 0] - x[:, 4]) / p.T_tr, (u[:, 1] - x[:, 5]) / p.T_mr
         x5, x6 = x[:, 4], x[:, 5]
-        if dt > 0.0:   # predicted midpoint: beam and motor states by (4.26), rotor speeds by
+        if physics_dt > 0.0:   # predicted midpoint: beam and motor states by (4.26), rotor speeds by
             # j d/dt(w_m - x3 cos x2) = tau_m and j d/dt(w_t - x4) = tau_t (the spin joints
             # are relative to the beam; the main rotor spins about beam -z, the tail about +y)
             xd = trms_rhs(0.0, x, u, p)
@@ -543,9 +543,9 @@ class TRMSForce:
             dm = (domega_m(x6) * xdot[:, 1] + (omega_m(x6) - wr[:, 0]) / ROTOR_TRACKING_TIME
                   + xd[:, 2] * c2 - x[:, 2] * x[:, 3] * s2)
             dtt = domega_t(x5) * xdot[:, 0] + (omega_t(x5) - wr[:, 1]) / ROTOR_TRACKING_TIME + xd[:, 3]
-            wr[:, 0] += 0.5 * dt * dm
-            wr[:, 1] += 0.5 * dt * dtt
-            x = x + (0.5 * dt) * xd
+            wr[:, 0] += 0.5 * physics_dt * dm
+            wr[:, 1] += 0.5 * physics_dt * dtt
+            x = x + (0.5 * physics_dt) * xd
             x5, x6 = x[:, 4], x[:, 5]
             xdot[:, 0], xdot[:, 1] = (u[:, 0] - x5) / p.T_tr, (u[:, 1] - x6) / p.T_mr
         out = np.zeros((x.shape[0], self.nv))

@@ -292,7 +292,7 @@ class VTOLPlant(DisplaySpinPlant):
         """Torque per volt of the input channel [N·m/V] (f_m enters through B, (4.140))."""
         return B_THESIS * p.j * p.scale_AB if variant == "vtol" else p.k_t / p.R_m
 
-    def _uncertainty(self, qpos, qvel, act, ctrl, dt) -> np.ndarray:
+    def _uncertainty(self, qpos, qvel, act, ctrl, physics_dt) -> np.ndarray:
         """(4.141) as a generalised torque, evaluated at each physics step's start (0.1 ms)."""
         return self._fm_gain * np.sin(self._fm_omega * qpos[:, :1])
 
