@@ -131,3 +131,8 @@ def test_the_issue_s_two_sweeps_fail_like_run_on_the_triple_integrator(capsys, t
                  "--out", str(out), "--quiet"])
     err = capsys.readouterr().err.strip()
     assert code == 2 and err == run_err and "Traceback" not in err and not out.exists()
+
+
+def test_a_gain_addressed_through_the_controllers_table_points_to_controller_keys():
+    with pytest.raises(ConfigError, match=r"'controllers\.atsm\.K'.*controller\.<gain>"):
+        SCENARIOS["two-link"].setup(None, "atsm", {"controllers.atsm.K": 1.0})

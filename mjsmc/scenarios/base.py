@@ -129,6 +129,10 @@ class Scenario:
         """The data of one run: the running controller's gains under ``"controller"`` and the
         overrides applied by the dotted keys the user typed (errors name those keys)."""
         name = self.resolve_controller(controller)
+        for key in overrides or {}:
+            if key.split(".", 1)[0] == "controllers":
+                raise ConfigError(f"unknown key {key!r}: set the running controller's gains as controller.<gain> "
+                                  "(choose the controller with --controller)")
         base = {k: v for k, v in self.data.items() if k != "controllers"}
         base["controller"] = self.data["controllers"][name]
         return apply_overrides(base, dict(overrides or {}))
