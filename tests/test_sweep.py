@@ -252,8 +252,11 @@ def test_a_sweep_killed_with_sigkill_resumes_to_exactly_the_uninterrupted_rows(t
 def test_ctrl_c_stops_cleanly_and_keeps_every_finished_run(tmp_path):
     """Ctrl-C on a terminal signals the whole process group: the parent and its pool workers."""
     out = tmp_path / "s.sqlite"
+    # SIGINT at its default in the sweep, as under an interactive shell: a background job (`cmd &`
+    # in a non-interactive shell) starts with SIGINT ignored, and the child would inherit that
     proc = subprocess.Popen(_sweep_cmd(out, 60, workers=2), env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, start_new_session=True)
+                            text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     _wait_rows(out, 2, proc)
     os.killpg(proc.pid, signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=60)
