@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from mjsmc.errors import ConfigError, DivergenceError
+from mjsmc.measurement import Measurement, UndeclaredMeasurement
 from mjsmc.nonideal import Delay, MeasurementNoise, Quantizer, Saturation
 from mjsmc.trace import Trace, TraceBuffer
 
@@ -153,18 +154,24 @@ def run_loop(setup, recorder=None) -> Trace:
     signals) and return its trace; see :func:`simulate`."""
     sig = setup.signals
     return simulate(setup.plant, setup.controller, sig.reference, setup.loop, sig.disturbance, recorder,
-                    sig.input_disturbance)
+                    sig.input_disturbance, setup.measurements, setup.who)
 
 
 def simulate(plant, controller, reference: Callable[[float], np.ndarray], cfg: LoopConfig,
              disturbance: Callable[[np.ndarray], np.ndarray] | None = None, recorder=None,
-             input_disturbance: Callable[[float], np.ndarray] | None = None) -> Trace:
+             input_disturbance: Callable[[float], np.ndarray] | None = None,
+             measurements: tuple[str, ...] | None = None, who: str = "controller") -> Trace:
     """Run the closed loop for ``cfg.duration`` and return the trace (T = n_ticks + 1 rows).
 
     ``disturbance`` is a generalised force on the plant's joints, re-evaluated at every physics
     substep; ``input_disturbance`` (t -> (nu,)) is added to the applied command at each tick and
     held with it (an actuator-side disturbance: the trace's ``u`` is the controller's command, the
     plant receives ``u + d_u(t_k)``).
+
+    ``measurements``: the keys the controller may read (a :class:`mjsmc.measurement.Measurement`
+    of them is what ``reset`` / ``update`` receive; None: everything the plant measures). Reading
+    another key raises :class:`UndeclaredMeasurement` naming ``who``, the key and the tick, with the
+    trace up to that tick.
 
     On divergence a :class:`DivergenceError` is raised carrying the trace up to that tick; a
     recorder gets every finished block and is left for the caller to close.
@@ -185,6 +192,8 @@ def simulate(plant, controller, reference: Callable[[float], np.ndarray], cfg: L
         meas = noise(raw, pos_key, vel_key) if noise is not None else dict(raw)
         if quant is not None:
             meas[pos_key] = quant(meas[pos_key])
+        if measurements is not None:
+            meas = Measurement(meas, measurements, who)
         return raw, meas
 
     def flush(upto: int) -> None:
@@ -230,7 +239,10 @@ def simulate(plant, controller, reference: Callable[[float], np.ndarray], cfg: L
 
     t0 = 0.0
     _, meas = sense(t0)
-    u_prev = controller.reset(t0, meas, reference(t0))
+    try:
+        u_prev = controller.reset(t0, meas, reference(t0))
+    except UndeclaredMeasurement as exc:
+        raise UndeclaredMeasurement(f"{exc} (in reset, t=0 s)") from None
     n_batch = u_prev.shape[0]
     alive = np.ones(n_batch, dtype=bool)
     diverged_at = np.full(n_batch, np.nan)
@@ -241,7 +253,12 @@ def simulate(plant, controller, reference: Callable[[float], np.ndarray], cfg: L
         raw, meas = sense(t)
         diverge(k, t, ~_bounded_members(raw), raw, None, "non-finite or unbounded state")
         ref = reference(t)
-        u_cmd = controller.update(t, meas, ref)
+        try:
+            u_cmd = controller.update(t, meas, ref)
+        except UndeclaredMeasurement as exc:
+            flush(buf.rows)
+            tr = buf.trace(controller.channel_names(), {"wall_s": time.perf_counter() - wall0})
+            raise UndeclaredMeasurement(f"{exc} (tick {k}, t={t:.6g} s)", tr) from None
         diverge(k, t, ~_bounded_members({"u": u_cmd}), raw, u_cmd, "non-finite or unbounded control")
         u = delay(u_cmd) if delay is not None else u_cmd
         if sat is not None:

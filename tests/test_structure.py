@@ -79,7 +79,7 @@ def test_a_plant_imports_no_controller_scenario_or_loop(module):
 
 
 def test_the_loop_imports_only_its_own_leaves():
-    assert _closure("mjsmc.loop") <= {"mjsmc.errors", "mjsmc.nonideal", "mjsmc.trace"}
+    assert _closure("mjsmc.loop") <= {"mjsmc.errors", "mjsmc.measurement", "mjsmc.nonideal", "mjsmc.trace"}
 
 
 def test_the_layering_walk_sees_a_forbidden_import(tmp_path, monkeypatch):

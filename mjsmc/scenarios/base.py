@@ -29,13 +29,18 @@ import numpy as np
 
 from mjsmc.errors import ConfigError
 from mjsmc.loop import LoopConfig
+from mjsmc.measurement import MeasurementSpec
 from mjsmc.metrics import MetricSpec
 from mjsmc.overrides import apply_overrides
 
 MEMBER_PREFIXES = ("plant.", "initial.")
 """The keys batch members may differ in: the actual plant and its initial state."""
 
-SECTIONS = ("plant", "nominal", "initial", "reference", "disturbance", "loop", "metrics", "controllers")
+SECTIONS = ("plant", "nominal", "initial", "sensors", "reference", "disturbance", "loop", "metrics", "controllers")
+
+EXACT_DERIVATIVE = {"exact_derivative": True}
+"""A scenario's ``sensors`` data when the controller may read the plant's exact derivatives (the
+thesis's exact robust differentiator); ``--set sensors.exact_derivative=False`` removes them."""
 
 
 @dataclass(frozen=True)
@@ -69,6 +74,8 @@ class Setup:
     channels: tuple[str, ...]
     views: Mapping[str, list[str]]
     data: tuple[dict, ...]
+    measurements: tuple[str, ...] = ()
+    who: str = "controller"
 
     def __post_init__(self) -> None:
         h = self.loop.control_period
@@ -103,11 +110,14 @@ class Scenario:
     signals: SignalsFactory
     channels: tuple[str, ...]
     views: Mapping[str, list[str]] = field(default_factory=dict)
+    measurements: MeasurementSpec | None = None
 
     def __post_init__(self) -> None:
         missing = [s for s in SECTIONS if s not in self.data]
         if missing or not self.data["controllers"]:
             raise ValueError(f"scenario {self.name!r}: data lacks {missing or ['controllers']}")
+        if not isinstance(self.measurements, MeasurementSpec):
+            raise ValueError(f"scenario {self.name!r}: no measurement spec declared")
 
     @property
     def controllers(self) -> tuple[str, ...]:
@@ -158,7 +168,12 @@ class Scenario:
         plant = self.plant([{"plant": d["plant"], "initial": d["initial"]} for d in datas], loop)
         ctrl = self.controller(name, copy.deepcopy(d0["controller"]), copy.deepcopy(d0["nominal"]), loop)
         signals = self.signals({"reference": d0["reference"], "disturbance": d0["disturbance"]})
-        return Setup(self.name, name, plant, ctrl, loop, metrics, signals, self.channels, dict(self.views), datas)
+        exact = d0["sensors"]["exact_derivative"]
+        if not isinstance(exact, bool):
+            raise ConfigError(f"sensors.exact_derivative must be True or False, got {exact!r}")
+        who = f"scenario {self.name!r}, controller {name!r}" + ("" if exact else " (sensors.exact_derivative is off)")
+        return Setup(self.name, name, plant, ctrl, loop, metrics, signals, self.channels, dict(self.views), datas,
+                     self.measurements.keys(exact), who)
 
 
 # ------------------------------------------------------------------------------ data helpers

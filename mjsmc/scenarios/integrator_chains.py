@@ -13,7 +13,15 @@ from mjsmc.controllers.terminal import AdaptiveTSMLinear
 from mjsmc.controllers.twisting import DefoortChain
 from mjsmc.loop import LoopConfig
 from mjsmc.plants import integrator_chains as ic
-from mjsmc.scenarios.base import Scenario, ideal_loop, linear_nominal, set_point_signals, state_space_plant
+from mjsmc.measurement import MeasurementSpec
+from mjsmc.scenarios.base import (
+    EXACT_DERIVATIVE,
+    Scenario,
+    ideal_loop,
+    linear_nominal,
+    set_point_signals,
+    state_space_plant,
+)
 
 LINEAR_NOMINAL = {"A": ic.A.tolist(), "B": ic.B.tolist()}      # the pure chain ẋ = A x + B u
 REGULATION = {"value": [0.0, 0.0, 0.0]}
@@ -23,6 +31,7 @@ TRIPLE_INTEGRATOR = {
     "plant": {"a": 7.0, "omega": 10.0},
     "nominal": dict(LINEAR_NOMINAL),
     "initial": {"x": [1.0, 0.0, -1.0]},
+    "sensors": dict(EXACT_DERIVATIVE),    # the thesis's exact differentiator (Remark 5.4)
     "reference": dict(REGULATION),
     "disturbance": {"scale": 0.0},
     "loop": ideal_loop(200.0, 10.0),
@@ -39,6 +48,7 @@ INTEGRAL_TRIPLE = {
     "plant": {"a": 1.0, "omega": 10.0},                   # p(x) = sin(10 x1) of (3.26)
     "nominal": {"b0": 1.0},                               # the nominal chain: a = 0, b = b0
     "initial": {"x": [1.0, 0.0, -1.0]},
+    "sensors": dict(EXACT_DERIVATIVE),    # the thesis's exact differentiator (Remark 5.4)
     "reference": dict(REGULATION),
     "disturbance": {"scale": 0.0},
     # 200 Hz = the thesis's fixed step 0.005 s (section 3.4: ODE5 at 0.005 s)
@@ -60,6 +70,7 @@ TRIPLE_NONLINEAR = {
     "plant": {"a": 1.0, "omega": 10.0},                  # p(x) = sin(10 x1) of (6.43)
     "nominal": dict(LINEAR_NOMINAL),
     "initial": {"x": [1.0, 0.0, -1.0]},
+    "sensors": dict(EXACT_DERIVATIVE),    # the thesis's exact differentiator (Remark 5.4)
     "reference": dict(REGULATION),
     "disturbance": {"scale": 0.0},
     "loop": ideal_loop(200.0, 20.0),
@@ -96,13 +107,19 @@ def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
 _VIEWS = {"state x": ["q"], "input u": ["u"], "s and σ": ["ctrl/s", "ctrl/sigma"]}
 _CHANNELS = ("x1", "x2", "x3")
 
+MEASUREMENTS = MeasurementSpec(("x",), ("xdot",))   # the state x and its derivative
+
+
 SCENARIOS = (
     Scenario("triple-integrator", "5.3", "triple integrator (5.21) with p(x) = 7 sin(10 x1), x(0) = [1, 0, -1]",
-             TRIPLE_INTEGRATOR, plant, controller, set_point_signals, _CHANNELS, {**_VIEWS, "adaptive gains B̂": ["ctrl/B_hat"]}),
+             TRIPLE_INTEGRATOR, plant, controller, set_point_signals, _CHANNELS, {**_VIEWS, "adaptive gains B̂": ["ctrl/B_hat"]},
+                 measurements=MEASUREMENTS),
     Scenario("integral-triple", "3.4.1", "triple integrator (3.26) with p(x) = sin(10 x1), x(0) = [1, 0, -1]: "
              "adaptive integral SMC (3.22) vs Defoort's ISM (3.13)",
-             INTEGRAL_TRIPLE, plant, controller, set_point_signals, _CHANNELS, {**_VIEWS, "adaptive gain T̂": ["ctrl/T_hat"]}),
+             INTEGRAL_TRIPLE, plant, controller, set_point_signals, _CHANNELS, {**_VIEWS, "adaptive gain T̂": ["ctrl/T_hat"]},
+                 measurements=MEASUREMENTS),
     Scenario("triple-nonlinear", "6.2.5", "triple integrator (6.43) from x(0) = [1, 0, -1]: adaptive SMC on the "
              "nonlinear surface vs Defoort et al.'s controller (Table 6.3)",
-             TRIPLE_NONLINEAR, plant, controller, set_point_signals, _CHANNELS, {**_VIEWS, "adaptive gain T̂": ["ctrl/T_hat"]}),
+             TRIPLE_NONLINEAR, plant, controller, set_point_signals, _CHANNELS, {**_VIEWS, "adaptive gain T̂": ["ctrl/T_hat"]},
+                 measurements=MEASUREMENTS),
 )

@@ -11,13 +11,15 @@ import functools
 from mjsmc.controllers.integral import AdaptiveIntegralSMC, IntegralSMC, PendulumModel
 from mjsmc.loop import LoopConfig
 from mjsmc.plants import inverted_pendulum as ip
-from mjsmc.scenarios.base import Scenario, Signals, ideal_loop, initial_states, params_of
+from mjsmc.measurement import MeasurementSpec
+from mjsmc.scenarios.base import EXACT_DERIVATIVE, Scenario, Signals, ideal_loop, initial_states, params_of
 from mjsmc.signals import PeriodicReference
 
 DATA = {
     "plant": {"g": 9.8, "m_c": 1.0, "m": 0.1, "l": 0.5, "delta_scale": 1.0},   # Table 3.1; Δ of (3.27)
     "nominal": {"g": 9.8, "m_c": 1.0, "m": 0.1, "l": 0.5},                     # the controller's (3.27), no Δ
     "initial": {"x": [0.0, 0.0]},                                               # not printed (notes 3-8)
+    "sensors": dict(EXACT_DERIVATIVE),    # the thesis's exact differentiator (Remark 5.4)
     "reference": {"amplitude": 1.0, "frequency": 0.25},                         # sin(0.5 π t): 0.25 Hz
     "disturbance": {"scale": 0.0},
     # 200 Hz = the thesis's 0.005 s step; physics RK4 at 0.1 ms (50 substeps)
@@ -55,8 +57,11 @@ def signals(data: dict) -> Signals:
     return Signals(PeriodicReference(("sine",), (float(r["amplitude"]),), float(r["frequency"]), (0.0,), (0.0,)))
 
 
+MEASUREMENTS = MeasurementSpec(("q", "qdot"), ("qddot",))   # pole angle, rate; its acceleration
+
+
 SCENARIOS = (
     Scenario("pendulum", "3.4.2", "inverted pendulum (3.27) on a MuJoCo cart tracking x_d = sin(0.5πt) under "
              "Δ = 7 sin(10 x1) + cos x2: adaptive integral SMC (3.22) vs Defoort's ISM (3.13)",
-             DATA, plant, controller, signals, ("pole",), VIEWS),
+             DATA, plant, controller, signals, ("pole",), VIEWS, measurements=MEASUREMENTS),
 )

@@ -9,13 +9,22 @@ from __future__ import annotations
 from mjsmc.controllers import nonlinear_surface
 from mjsmc.loop import LoopConfig
 from mjsmc.plants import process_delay as pd
-from mjsmc.scenarios.base import Scenario, ideal_loop, linear_nominal, set_point_signals, state_space_plant
+from mjsmc.measurement import MeasurementSpec
+from mjsmc.scenarios.base import (
+    EXACT_DERIVATIVE,
+    Scenario,
+    ideal_loop,
+    linear_nominal,
+    set_point_signals,
+    state_space_plant,
+)
 
 _COMMON = {"kappa": 15.0, "k1": 10.0, "nu": 0.015, "T0": 0.0, "epsilon": 0.01, "R": 0.1, "psi": 10.0}
 DATA = {
     "plant": {"amplitude": 0.5, "omega": 10.0},          # f_m = 0.5 sin(10 t) (6.31 text)
     "nominal": {"A": pd.A.tolist(), "B": pd.B.tolist()},
     "initial": {"x": [0.0, 0.0, 0.0]},                    # not printed (notes 6-9)
+    "sensors": dict(EXACT_DERIVATIVE),    # the thesis's exact differentiator (Remark 5.4)
     "reference": {"value": [1.0, 0.0, 0.0]},              # r = 1 (6.36); z_d = [r, 0, 0]
     "disturbance": {"scale": 0.0},
     # 200 Hz = the thesis's fixed step 0.005 s (section 6.2.3: ODE8 at 0.005 s)
@@ -43,8 +52,11 @@ def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
     return nonlinear_surface.design(loop.control_period, *linear_nominal(nominal, 3), gains)
 
 
+MEASUREMENTS = MeasurementSpec(("x",), ("xdot",))   # the state x and its derivative
+
+
 SCENARIOS = (
     Scenario("process-delay", "6.2.3.1", "process with delay (6.29)-(6.31), unit step under f_m = 0.5 sin(10t): "
              "adaptive SMC on the nonlinear surface vs three linear surfaces (Table 6.1)",
-             DATA, plant, controller, set_point_signals, ("x1", "x2", "x3"), VIEWS),
+             DATA, plant, controller, set_point_signals, ("x1", "x2", "x3"), VIEWS, measurements=MEASUREMENTS),
 )

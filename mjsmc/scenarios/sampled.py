@@ -12,13 +12,23 @@ import math
 from mjsmc.controllers import discrete_ism
 from mjsmc.loop import LoopConfig
 from mjsmc.plants import sampled_examples as se
-from mjsmc.scenarios.base import Scenario, ideal_loop, linear_nominal, matrix, set_point_signals, state_space_plant
+from mjsmc.measurement import MeasurementSpec
+from mjsmc.scenarios.base import (
+    EXACT_DERIVATIVE,
+    Scenario,
+    ideal_loop,
+    linear_nominal,
+    matrix,
+    set_point_signals,
+    state_space_plant,
+)
 
 _SISO = {"far_pole": 0.1, "R": 10.0, "psi": 9.0}
 DISCRETE_SISO = {
     "plant": {"amplitude": 0.3, "omega": 2.0 * math.pi},     # f_m = 0.3 sin(2π t)
     "nominal": {"A": se.SISO_A.tolist(), "B": se.SISO_B.tolist(), "C": se.SISO_C.tolist()},
     "initial": {"x": [-1.0, 1.0, 1.0]},
+    "sensors": dict(EXACT_DERIVATIVE),    # the thesis's exact differentiator (Remark 5.4)
     "reference": {"value": [0.0, 0.0, 0.0]},
     "disturbance": {"scale": 0.0},
     "loop": ideal_loop(100.0, 2.0),                          # τ = 0.01 s
@@ -45,6 +55,7 @@ DISCRETE_MIMO = {
     "plant": {"amplitude": 0.3, "omega": 4.0 * math.pi},     # f_m = 0.3 [sin 4πt, cos 4πt]
     "nominal": {"A": se.MIMO_A.tolist(), "B": se.MIMO_B.tolist(), "C": se.MIMO_C.tolist()},
     "initial": {"x": [1.0, 1.0, -1.0]},
+    "sensors": dict(EXACT_DERIVATIVE),    # the thesis's exact differentiator (Remark 5.4)
     "reference": {"value": [0.0, 0.0, 0.0]},
     "disturbance": {"scale": 0.0},
     "loop": ideal_loop(1000.0, 1.5),                         # τ = 0.001 s
@@ -69,11 +80,16 @@ def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
     return discrete_ism.design(loop.control_period, A, B, matrix(nominal, "C", (1, 3), "nominal"), gains)
 
 
+MEASUREMENTS = MeasurementSpec(("x",), ("xdot",))   # the state x (the discrete laws read x(k) only)
+
+
 SCENARIOS = (
     Scenario("discrete-siso", "6.3.4.1", "SISO plant (6.77)-(6.78) from x(0) = [-1, 1, 1] under 0.3 sin(2πt), "
              "sampled at τ = 0.01 s: discrete CNF-ISM (6.66) vs three discrete ISM (6.57) (Table 6.4)",
-             DISCRETE_SISO, siso_plant, controller, set_point_signals, ("x1", "x2", "x3"), VIEWS),
+             DISCRETE_SISO, siso_plant, controller, set_point_signals, ("x1", "x2", "x3"), VIEWS,
+                 measurements=MEASUREMENTS),
     Scenario("discrete-mimo", "6.3.4.3", "MIMO plant (6.90)-(6.91) from x(0) = [1, 1, -1], sampled at "
              "τ = 0.001 s: discrete CNF-ISM (6.66) vs Abidi et al.'s discrete ISM (Table 6.5)",
-             DISCRETE_MIMO, mimo_plant, controller, set_point_signals, ("x1", "x2", "x3"), VIEWS),
+             DISCRETE_MIMO, mimo_plant, controller, set_point_signals, ("x1", "x2", "x3"), VIEWS,
+                 measurements=MEASUREMENTS),
 )

@@ -14,7 +14,15 @@ from __future__ import annotations
 from mjsmc.controllers import nonlinear_surface
 from mjsmc.loop import LoopConfig
 from mjsmc.plants import ship_roll as sr
-from mjsmc.scenarios.base import Scenario, ideal_loop, linear_nominal, set_point_signals, state_space_plant
+from mjsmc.measurement import MeasurementSpec
+from mjsmc.scenarios.base import (
+    EXACT_DERIVATIVE,
+    Scenario,
+    ideal_loop,
+    linear_nominal,
+    set_point_signals,
+    state_space_plant,
+)
 
 _COMMON = {"F": [25.0, 4.0], "rho": 50.0, "psi": 100.0, "kappa": 30.0, "k1": 20.0, "nu": 4.0,
            "T0": 0.0, "epsilon": 0.01}
@@ -23,6 +31,7 @@ DATA = {
     "plant": {"amplitude": 1.0, "omega": 10.0},          # f_m = sin(10 t)
     "nominal": {"A": sr.A.tolist(), "B": sr.B.tolist()},
     "initial": {"x": [0.1, 0.0, 0.0]},
+    "sensors": dict(EXACT_DERIVATIVE),    # the thesis's exact differentiator (Remark 5.4)
     "reference": {"value": [0.0, 0.0, 0.0]},
     "disturbance": {"scale": 0.0},
     "loop": ideal_loop(200.0, 5.0),
@@ -46,8 +55,11 @@ def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
     return nonlinear_surface.design(loop.control_period, *linear_nominal(nominal, 3), gains)
 
 
+MEASUREMENTS = MeasurementSpec(("x",), ("xdot",))   # the state x and its derivative
+
+
 SCENARIOS = (
     Scenario("ship-roll", "6.2.4", "ship roll (6.38)-(6.39) from x(0) = [0.1, 0, 0] under f_m = sin(10t): "
              "adaptive SMC on the nonlinear surface Υ = −50 exp(−100 y²) (Table 6.2)",
-             DATA, plant, controller, set_point_signals, ("x1", "x2", "x3"), VIEWS),
+             DATA, plant, controller, set_point_signals, ("x1", "x2", "x3"), VIEWS, measurements=MEASUREMENTS),
 )

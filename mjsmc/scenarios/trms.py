@@ -14,7 +14,8 @@ from mjsmc.controllers.pid import PID
 from mjsmc.errors import ConfigError
 from mjsmc.loop import LoopConfig
 from mjsmc.plants import trms
-from mjsmc.scenarios.base import Scenario, Signals, ideal_loop, initial_states, params_of
+from mjsmc.measurement import MeasurementSpec
+from mjsmc.scenarios.base import EXACT_DERIVATIVE, Scenario, Signals, ideal_loop, initial_states, params_of
 from mjsmc.signals import PeriodicReference, PulseInput
 
 _TABLE_4_1 = {f: float(getattr(trms.ACTUAL, f)) for f in trms.TRMSParams.__dataclass_fields__ if not f.startswith("_")}
@@ -27,6 +28,7 @@ def data(kind: tuple[str, str], amplitude: list[float], disturbance: float = 0.0
         # the controller's model: Table 4.1 (the same values), linearised (4.31)-(4.34) as printed
         "nominal": {"linearization": "printed", **_TABLE_4_1},
         "initial": {"x": [0.0, -0.5, 0.0, 0.0, 0.0, 0.0]},       # section 4.3.11
+        "sensors": dict(EXACT_DERIVATIVE),    # the thesis's exact differentiator (Remark 5.4)
         "reference": {"kind": list(kind), "amplitude": amplitude, "frequency": 0.025,
                       "phase": [0.0, 0.0], "offset": [0.0, 0.0]},
         # (4.89): 0.2 on both inputs [V] for 20 <= t <= 25 s (entering with the commands)
@@ -116,8 +118,12 @@ def signals(data: dict) -> Signals:
     return Signals(reference, None, pulse)
 
 
+MEASUREMENTS = MeasurementSpec(("q", "qdot", "act"), ("qddot", "act_dot"))   # yaw, pitch, rates, motor states x5, x6
+
+
 def _scenario(name: str, description: str, case: dict) -> Scenario:
-    return Scenario(name, "4.3.11", description, case, plant, controller, signals, ("yaw", "pitch"), VIEWS)
+    return Scenario(name, "4.3.11", description, case, plant, controller, signals, ("yaw", "pitch"), VIEWS,
+                    measurements=MEASUREMENTS)
 
 
 SCENARIOS = (

@@ -17,7 +17,8 @@ from mjsmc.errors import ConfigError
 from mjsmc.loop import LoopConfig
 from mjsmc.plant import MujocoPlant
 from mjsmc.plants import two_link
-from mjsmc.scenarios.base import Scenario, Signals, ideal_loop, initial_states
+from mjsmc.measurement import MeasurementSpec
+from mjsmc.scenarios.base import EXACT_DERIVATIVE, Scenario, Signals, ideal_loop, initial_states
 from mjsmc.signals import ExpSumReference, SinusoidDisturbance
 
 DATA = {
@@ -25,6 +26,7 @@ DATA = {
     "plant": {"m1": 0.5, "m2": 1.5, "l1": 1.0, "l2": 0.85, "J1": 5.0, "J2": 5.0, "g": 9.81, "b1": 0.0, "b2": 0.0},
     "nominal": {"m1": 0.4, "m2": 1.2, "l1": 1.0, "l2": 0.85, "J1": 5.0, "J2": 5.0, "g": 9.81},  # m̂1, m̂2
     "initial": {"q": [0.0, 2.5], "qdot": [0.0, 0.0]},
+    "sensors": dict(EXACT_DERIVATIVE),    # the thesis's exact differentiator (Remark 5.4)
     # q_d1 = 1.25 - (7/5) e^-t + (7/20) e^-4t,  q_d2 = 1.25 + e^-t - (1/4) e^-4t
     "reference": {"offset": [1.25, 1.25], "coeffs": [[-1.4, 0.35], [1.0, -0.25]], "rates": [1.0, 4.0]},
     # τ_d1 = 2 sin t + 0.5 sin 200πt,  τ_d2 = cos 2t + 0.5 sin 200πt  [N·m]
@@ -88,7 +90,10 @@ def signals(data: dict) -> Signals:
     return Signals(exp_sum_reference(data["reference"]), sinusoid_disturbance(data["disturbance"]))
 
 
+MEASUREMENTS = MeasurementSpec(("q", "qdot"), ("qddot",))   # joint angles, rates [rad, rad/s]; q̈ [rad/s²]
+
+
 SCENARIOS = (
     Scenario("two-link", "5.4.2", "two-link manipulator tracking q_d under τ_d, nominal masses 0.4/1.2 (Table 5.2)",
-             DATA, plant, controller, signals, ("joint-1", "joint-2"), VIEWS),
+             DATA, plant, controller, signals, ("joint-1", "joint-2"), VIEWS, measurements=MEASUREMENTS),
 )

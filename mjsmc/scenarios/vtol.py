@@ -14,7 +14,16 @@ from mjsmc.controllers.observers import LinearESO
 from mjsmc.errors import ConfigError
 from mjsmc.loop import LoopConfig
 from mjsmc.plants import vtol
-from mjsmc.scenarios.base import Scenario, ideal_loop, initial_states, linear_nominal, params_of, set_point_signals
+from mjsmc.measurement import MeasurementSpec
+from mjsmc.scenarios.base import (
+    EXACT_DERIVATIVE,
+    Scenario,
+    ideal_loop,
+    initial_states,
+    linear_nominal,
+    params_of,
+    set_point_signals,
+)
 
 _TABLE_4_5 = {f: float(getattr(vtol.ACTUAL, f)) for f in vtol.VTOLParams.__dataclass_fields__ if not f.startswith("_")}
 
@@ -33,6 +42,7 @@ def data(variant: str = "vtol", scale: float = 1.0) -> dict:
         "plant": {**_TABLE_4_5, "variant": variant, "scale_AB": scale, "fm_amplitude": 0.25, "fm_omega": 0.1},  # (4.141)
         "nominal": dict(NOMINAL_PRINTED if variant == "vtol" else NOMINAL_PHYSICAL),
         "initial": {"x": [-0.45, 0.0]},                        # section 4.5.2
+        "sensors": dict(EXACT_DERIVATIVE),    # the thesis's exact differentiator (Remark 5.4)
         "reference": {"value": [0.0]},                         # x_d = 0: the horizontal
         "disturbance": {"scale": 0.0},
         # 1 kHz control, 10 RK4 substeps of 0.1 ms (the thesis's RK4 step); 30 s because on σ = 0
@@ -86,12 +96,16 @@ def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
     return ObserverBasedSMC(law, observer, h, name=name)
 
 
+MEASUREMENTS = MeasurementSpec(("q",), ("qdot", "qddot"))   # the encoder angle [rad]; rate and acceleration
+
+
 SCENARIOS = (
     Scenario("vtol", "4.5", "1-DOF VTOL arm as (4.140) with f_m (4.141), LESO + Levant + adaptive SMC (4.22), "
-             "x(0) = [-0.45, 0]", data("vtol"), plant, controller, set_point_signals, ("pitch",), VIEWS),
+             "x(0) = [-0.45, 0]", data("vtol"), plant, controller, set_point_signals, ("pitch",), VIEWS,
+                 measurements=MEASUREMENTS),
     Scenario("vtol-mismatch", "4.5", "the VTOL with the plant's A and B 25 % larger than the controller's (Fig. 4.20)",
-             data("vtol", 1.25), plant, controller, set_point_signals, ("pitch",), VIEWS),
+             data("vtol", 1.25), plant, controller, set_point_signals, ("pitch",), VIEWS, measurements=MEASUREMENTS),
     Scenario("vtol-physical", "4.5", "the VTOL from Table 4.5's physical parameters with the motor's electrical lag; "
              "nominal model k_t/(j R_m) (docs/vtol-model.md)", data("vtol-physical"), plant, controller, set_point_signals,
-             ("pitch",), VIEWS),
+             ("pitch",), VIEWS, measurements=MEASUREMENTS),
 )

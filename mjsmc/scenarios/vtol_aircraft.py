@@ -10,12 +10,22 @@ from __future__ import annotations
 from mjsmc.controllers.adaptive_pi_surface import AdaptivePISurfaceSMC, WenChengSMC
 from mjsmc.loop import LoopConfig
 from mjsmc.plants import vtol_aircraft as va
-from mjsmc.scenarios.base import Scenario, ideal_loop, linear_nominal, matrix, set_point_signals, state_space_plant
+from mjsmc.measurement import MeasurementSpec
+from mjsmc.scenarios.base import (
+    EXACT_DERIVATIVE,
+    Scenario,
+    ideal_loop,
+    linear_nominal,
+    matrix,
+    set_point_signals,
+    state_space_plant,
+)
 
 DATA = {
     "plant": {"matched": 1.0, "mismatched": 1.0},            # scales of the perturbations ξ, p of (4.130)
     "nominal": {"A": va.A.tolist(), "B": va.B.tolist(), "W_g": va.WG.tolist()},
     "initial": {"x": [2.0, -2.0, 1.0, 1.0]},                 # section 4.4.4
+    "sensors": dict(EXACT_DERIVATIVE),    # the thesis's exact differentiator (Remark 5.4)
     "reference": {"value": [0.0, 0.0, 0.0, 0.0]},
     "disturbance": {"scale": 0.0},
     "loop": ideal_loop(1000.0, 20.0),
@@ -48,7 +58,11 @@ def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
     return cls(loop.control_period, **gains, **model)
 
 
+MEASUREMENTS = MeasurementSpec(("x",), ("xdot",))   # the state x and its derivative
+
+
 SCENARIOS = (
     Scenario("vtol-aircraft", "4.4", "linearised VTOL aircraft (4.130) from x(0) = [2, -2, 1, 1]: adaptive PI surface "
-             "vs Wen & Cheng", DATA, plant, controller, set_point_signals, ("x1", "x2", "x3", "x4"), VIEWS),
+             "vs Wen & Cheng", DATA, plant, controller, set_point_signals, ("x1", "x2", "x3", "x4"), VIEWS,
+                 measurements=MEASUREMENTS),
 )
