@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 from mjsmc.api import RunResult, run, run_batch
+from mjsmc.controllers.base import Controller
+from mjsmc.registry import register_controller, unregister_controller
 
-__all__ = ["RunResult", "run", "run_batch"]
+__all__ = ["Controller", "RunResult", "register_controller", "run", "run_batch", "unregister_controller"]
 __version__ = "0.1.0"

@@ -1,4 +1,4 @@
-"""Command line: ``mjsmc run``, ``mjsmc reproduce``, ``mjsmc sweep``, ``mjsmc list``.
+"""Command line: ``mjsmc run``, ``mjsmc reproduce``, ``mjsmc compare``, ``mjsmc sweep``, ``mjsmc list``.
 
 Bad input prints one line naming the bad value and exits 2; a diverged simulation prints one
 line naming the time and state and exits 1 (a requested recording is still closed).
@@ -41,6 +41,16 @@ def _parser() -> argparse.ArgumentParser:
     rp.add_argument("--plots", default=None, metavar="DIR",
                     help="also write the table's thesis figures here, fig-<number>.png (needs mjsmc[plots])")
     rp.add_argument("--json", action="store_true")
+    cp = sub.add_parser("compare", help="the same case run with each controller, side by side")
+    cp.add_argument("scenario")
+    cp.add_argument("--controller", default=None, help="NAME,NAME[,...] (default: every controller of the scenario)")
+    cp.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
+                    help="an override for every run (repeatable; controller.* only with one controller)")
+    cp.add_argument("--duration", type=float, default=None, help="simulated seconds")
+    cp.add_argument("--plots", default=None, metavar="DIR",
+                    help="write overlaid figures here, compare-SCENARIO-{output,input}.png (needs mjsmc[plots])")
+    cp.add_argument("--rrd-dir", default=None, help="write one recording per controller into this folder")
+    cp.add_argument("--json", action="store_true", help="print one JSON object")
     sw = sub.add_parser("sweep", help="a parameter sweep into a resumable results file "
                         "(also: sweep export|report|replay FILE ...)")
     sw.add_argument("scenario", nargs="?", default=None, help="a scenario (or use --preset)")
@@ -139,6 +149,33 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
+def _controller_list(text: str | None) -> list[str]:
+    """``--controller A,B,...`` as names (empty: not given); an empty name is a ConfigError."""
+    ctrls = [c.strip() for c in text.split(",")] if text else []
+    if any(not c for c in ctrls):
+        raise ConfigError(f"malformed --controller {text!r}")
+    return ctrls
+
+
+def _cmd_compare(args) -> int:
+    from mjsmc.compare import compare, format_comparison
+    from mjsmc.overrides import parse_assignment
+
+    overrides = dict(parse_assignment(s) for s in args.sets)
+    if args.duration is not None:
+        overrides["loop.duration"] = args.duration
+    res = compare(args.scenario, _controller_list(args.controller) or None, overrides,
+                  rrd_dir=args.rrd_dir, plots_dir=args.plots)
+    paths = [str(p) for p in res.figures]
+    if args.json:
+        print(json.dumps({**res.to_json(), **({"figures": paths} if args.plots is not None else {})}))
+    else:
+        print(format_comparison(res))
+        for path in paths:
+            print(f"wrote {path}")
+    return 0
+
+
 def _cmd_sweep(args) -> int:
     from mjsmc.overrides import parse_assignment
     from mjsmc.sweep import make_spec, run_sweep
@@ -154,11 +191,8 @@ def _cmd_sweep(args) -> int:
         base = dict(parse_assignment(s) for s in args.sets)
         if args.duration is not None:
             base["loop.duration"] = args.duration
-        ctrls = [c.strip() for c in args.controller.split(",")] if args.controller else []
-        if any(not c for c in ctrls):
-            raise ConfigError(f"malformed --controller {args.controller!r}")
-        spec = make_spec(args.scenario, ctrls, base=base, grid=args.grid, random=args.random,
-                         samples=args.samples, seed=args.seed)
+        spec = make_spec(args.scenario, _controller_list(args.controller), base=base, grid=args.grid,
+                         random=args.random, samples=args.samples, seed=args.seed)
     s = run_sweep(spec, args.out, backend=args.backend, workers=args.workers, batch_size=args.batch,
                   address=args.address, progress=False if args.quiet else None)
     state = "interrupted" if s.interrupted else "done"
@@ -221,7 +255,9 @@ def main(argv: list[str] | None = None) -> int:
         if len(argv) >= 2 and argv[0] == "sweep" and argv[1] in SWEEP_TOOLS:
             return _cmd_sweep_tool(argv[1:])
         args = _parser().parse_args(argv)
-        return {"run": _cmd_run, "reproduce": _cmd_reproduce, "sweep": _cmd_sweep, "list": _cmd_list}[args.command](args)
+        commands = {"run": _cmd_run, "reproduce": _cmd_reproduce, "compare": _cmd_compare, "sweep": _cmd_sweep,
+                    "list": _cmd_list}
+        return commands[args.command](args)
     except ConfigError as exc:
         print(f"mjsmc: error: {exc}", file=sys.stderr)
         return 2

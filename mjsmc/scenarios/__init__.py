@@ -30,6 +30,11 @@ MODULES = tuple(importlib.import_module(f"mjsmc.scenarios.{name}") for name in M
 SCENARIOS: dict[str, Scenario] = {s.name: s for m in MODULES for s in m.SCENARIOS}
 
 
+def families() -> tuple[str, ...]:
+    """The plant families, in registry order (``mjsmc.register_controller`` takes one)."""
+    return tuple(dict.fromkeys(s.family for s in SCENARIOS.values()))
+
+
 def get_scenario(name: str) -> Scenario:
     """The scenario called ``name``; an unknown name is a ConfigError listing the known ones."""
     try:
@@ -38,4 +43,4 @@ def get_scenario(name: str) -> Scenario:
         raise ConfigError(f"unknown scenario {name!r}; known: {', '.join(SCENARIOS)}") from None
 
 
-__all__ = ["MODULES", "MODULE_NAMES", "SCENARIOS", "Scenario", "Setup", "Signals", "get_scenario"]
+__all__ = ["MODULES", "MODULE_NAMES", "SCENARIOS", "Scenario", "Setup", "Signals", "families", "get_scenario"]

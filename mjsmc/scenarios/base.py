@@ -22,7 +22,7 @@ from __future__ import annotations
 import copy
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -32,6 +32,7 @@ from mjsmc.loop import LoopConfig
 from mjsmc.measurement import MeasurementSpec
 from mjsmc.metrics import MetricSpec
 from mjsmc.overrides import apply_overrides
+from mjsmc.registry import registered
 
 MEMBER_PREFIXES = ("plant.", "initial.")
 """The keys batch members may differ in: the actual plant and its initial state."""
@@ -111,6 +112,8 @@ class Scenario:
     channels: tuple[str, ...]
     views: Mapping[str, list[str]] = field(default_factory=dict)
     measurements: MeasurementSpec | None = None
+    family: str = ""
+    nominal_model: Callable[[dict], Any] | None = None
 
     def __post_init__(self) -> None:
         missing = [s for s in SECTIONS if s not in self.data]
@@ -118,10 +121,13 @@ class Scenario:
             raise ValueError(f"scenario {self.name!r}: data lacks {missing or ['controllers']}")
         if not isinstance(self.measurements, MeasurementSpec):
             raise ValueError(f"scenario {self.name!r}: no measurement spec declared")
+        if not self.family or self.nominal_model is None:
+            raise ValueError(f"scenario {self.name!r}: no plant family or nominal model declared")
 
     @property
     def controllers(self) -> tuple[str, ...]:
-        return tuple(self.data["controllers"])
+        """The thesis's controllers of this case, then those registered for its family."""
+        return tuple(self.data["controllers"]) + tuple(registered(self.family))
 
     @property
     def default_controller(self) -> str:
@@ -130,10 +136,15 @@ class Scenario:
     def resolve_controller(self, controller: str | None) -> str:
         """The controller's name (the default for None); an unknown name is a ConfigError."""
         name = controller or self.default_controller
-        if name not in self.data["controllers"]:
+        if name not in self.controllers:
             raise ConfigError(f"unknown controller {name!r} for scenario {self.name!r}; "
                               f"known: {', '.join(self.controllers)}")
         return name
+
+    def _gains(self, name: str) -> dict:
+        if name in self.data["controllers"]:
+            return self.data["controllers"][name]
+        return copy.deepcopy(dict(registered(self.family)[name].gains))
 
     def data_for(self, controller: str | None, overrides: Mapping[str, Any] | None = None) -> dict:
         """The data of one run: the running controller's gains under ``"controller"`` and the
@@ -144,16 +155,21 @@ class Scenario:
                 raise ConfigError(f"unknown key {key!r}: set the running controller's gains as controller.<gain> "
                                   "(choose the controller with --controller)")
         base = {k: v for k, v in self.data.items() if k != "controllers"}
-        base["controller"] = self.data["controllers"][name]
+        base["controller"] = self._gains(name)
         return apply_overrides(base, dict(overrides or {}))
 
-    def setup(self, members: Sequence[Mapping[str, Any]] | None = None, controller: str | None = None,
+    def setup(self, members: Sequence[Mapping[str, Any]] | None = None, controller: Any = None,
               overrides: Mapping[str, Any] | None = None) -> Setup:
         """Build a case: N members (each its own ``plant.*`` / ``initial.*`` overrides, default one
         member with none) stepped together with one controller; ``overrides`` apply to all.
 
+        ``controller``: a name (None: the default), or a user's controller given directly: a
+        factory ``f(model, dt)`` called with the nominal model, or a ready controller object.
+
         Every value is checked here, before anything runs: unknown keys, bad shapes, loop
         settings, plant parameters, gains and the nominal model all raise :class:`ConfigError`."""
+        if controller is not None and not isinstance(controller, str):
+            return self._setup_given(members, controller, overrides)
         name = self.resolve_controller(controller)
         members = [dict(m) for m in (members if members else [{}])]
         for m in members:
@@ -166,7 +182,12 @@ class Scenario:
         loop = LoopConfig.from_data(d0["loop"])
         metrics = MetricSpec.from_data(d0["metrics"])
         plant = self.plant([{"plant": d["plant"], "initial": d["initial"]} for d in datas], loop)
-        ctrl = self.controller(name, copy.deepcopy(d0["controller"]), copy.deepcopy(d0["nominal"]), loop)
+        if name in self.data["controllers"]:
+            ctrl = self.controller(name, copy.deepcopy(d0["controller"]), copy.deepcopy(d0["nominal"]), loop)
+        else:
+            plugin = registered(self.family)[name]
+            ctrl = _call_factory(name, plugin.factory, self.nominal_model(copy.deepcopy(d0["nominal"])),
+                                 loop.control_period, copy.deepcopy(d0["controller"]))
         signals = self.signals({"reference": d0["reference"], "disturbance": d0["disturbance"]})
         exact = d0["sensors"]["exact_derivative"]
         if not isinstance(exact, bool):
@@ -174,6 +195,42 @@ class Scenario:
         who = f"scenario {self.name!r}, controller {name!r}" + ("" if exact else " (sensors.exact_derivative is off)")
         return Setup(self.name, name, plant, ctrl, loop, metrics, signals, self.channels, dict(self.views), datas,
                      self.measurements.keys(exact), who)
+
+
+    def _setup_given(self, members, given: Any, overrides: Mapping[str, Any] | None) -> Setup:
+        """A setup with a controller object or factory given directly (no gains in the data)."""
+        label = getattr(given, "name", None) if _is_controller(given) else getattr(given, "__name__", None)
+        label = label if isinstance(label, str) and label else type(given).__name__
+        for key in overrides or {}:
+            if key.split(".", 1)[0] == "controller":
+                raise ConfigError(f"{key!r}: a controller given as an object or factory takes its gains in "
+                                  "Python; register it (mjsmc.register_controller) to set them with controller.*")
+        base = replace(self, data={**self.data, "controllers": {**self.data["controllers"], "_given": {}}},
+                       controller=lambda n, g, nom, loop: (given if _is_controller(given) else
+                                                           _call_factory(label, given, self.nominal_model(nom),
+                                                                         loop.control_period, {})))
+        setup = base.setup(members, "_given", overrides)
+        return replace(setup, controller_name=label, who=setup.who.replace("'_given'", repr(label)))
+
+
+def _is_controller(obj: Any) -> bool:
+    """A controller object (not a class): it has ``reset`` and ``update``."""
+    return not isinstance(obj, type) and callable(getattr(obj, "reset", None)) and callable(getattr(obj, "update", None))
+
+
+def _call_factory(name: str, factory: Callable, model: Any, dt: float, gains: dict) -> Any:
+    """``factory(model, dt, **gains)``, checked: a factory that raises or returns no controller is
+    one line naming it."""
+    try:
+        ctrl = factory(model, dt, **gains)
+    except ConfigError:
+        raise
+    except Exception as exc:              # a user's factory: any failure is one line naming it
+        raise ConfigError(f"controller {name!r}: its factory raised {type(exc).__name__}: {exc}") from None
+    if not _is_controller(ctrl):
+        raise ConfigError(f"controller {name!r}: its factory returned {type(ctrl).__name__}, not a controller "
+                          "(an object with reset and update)")
+    return ctrl
 
 
 # ------------------------------------------------------------------------------ data helpers

@@ -7,6 +7,8 @@ gain ``nominal.b0`` (integral SMC).
 
 from __future__ import annotations
 
+import numpy as np
+
 from mjsmc.controllers import nonlinear_surface
 from mjsmc.controllers.integral import AdaptiveIntegralSMC, ChainModel, IntegralSMC
 from mjsmc.controllers.terminal import AdaptiveTSMLinear
@@ -107,19 +109,29 @@ def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
 _VIEWS = {"state x": ["q"], "input u": ["u"], "s and σ": ["ctrl/s", "ctrl/sigma"]}
 _CHANNELS = ("x1", "x2", "x3")
 
+def nominal_model(nominal: dict):
+    """The family's nominal model for a plug-in: (A, B) of the chain (``nominal.A``, ``nominal.B``, or
+    the pure chain with input gain ``nominal.b0``)."""
+    if "A" in nominal:
+        return linear_nominal(nominal, 3)
+    return ic.A.copy(), np.array([[0.0], [0.0], [float(nominal["b0"])]])
+
+
+FAMILY = "integrator-chain"
+
 MEASUREMENTS = MeasurementSpec(("x",), ("xdot",))   # the state x and its derivative
 
 
 SCENARIOS = (
     Scenario("triple-integrator", "5.3", "triple integrator (5.21) with p(x) = 7 sin(10 x1), x(0) = [1, 0, -1]",
              TRIPLE_INTEGRATOR, plant, controller, set_point_signals, _CHANNELS, {**_VIEWS, "adaptive gains B̂": ["ctrl/B_hat"]},
-                 measurements=MEASUREMENTS),
+                 measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
     Scenario("integral-triple", "3.4.1", "triple integrator (3.26) with p(x) = sin(10 x1), x(0) = [1, 0, -1]: "
              "adaptive integral SMC (3.22) vs Defoort's ISM (3.13)",
              INTEGRAL_TRIPLE, plant, controller, set_point_signals, _CHANNELS, {**_VIEWS, "adaptive gain T̂": ["ctrl/T_hat"]},
-                 measurements=MEASUREMENTS),
+                 measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
     Scenario("triple-nonlinear", "6.2.5", "triple integrator (6.43) from x(0) = [1, 0, -1]: adaptive SMC on the "
              "nonlinear surface vs Defoort et al.'s controller (Table 6.3)",
              TRIPLE_NONLINEAR, plant, controller, set_point_signals, _CHANNELS, {**_VIEWS, "adaptive gain T̂": ["ctrl/T_hat"]},
-                 measurements=MEASUREMENTS),
+                 measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
 )

@@ -57,11 +57,18 @@ def signals(data: dict) -> Signals:
     return Signals(PeriodicReference(("sine",), (float(r["amplitude"]),), float(r["frequency"]), (0.0,), (0.0,)))
 
 
+def nominal_model(nominal: dict):
+    """The family's nominal model for a plug-in: x -> (f(x), g(x)) of (3.27) without Δ, ẍ1 = f + g u."""
+    return functools.partial(ip.drift_and_gain, p=ip.PendulumParams(**nominal, delta_scale=0.0).validate("nominal"))
+
+
+FAMILY = "pendulum"
+
 MEASUREMENTS = MeasurementSpec(("q", "qdot"), ("qddot",))   # pole angle, rate; its acceleration
 
 
 SCENARIOS = (
     Scenario("pendulum", "3.4.2", "inverted pendulum (3.27) on a MuJoCo cart tracking x_d = sin(0.5πt) under "
              "Δ = 7 sin(10 x1) + cos x2: adaptive integral SMC (3.22) vs Defoort's ISM (3.13)",
-             DATA, plant, controller, signals, ("pole",), VIEWS, measurements=MEASUREMENTS),
+             DATA, plant, controller, signals, ("pole",), VIEWS, measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
 )

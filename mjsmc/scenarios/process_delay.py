@@ -52,11 +52,18 @@ def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
     return nonlinear_surface.design(loop.control_period, *linear_nominal(nominal, 3), gains)
 
 
+def nominal_model(nominal: dict):
+    """The family's nominal model for a plug-in: (A, B) of (6.31)."""
+    return linear_nominal(nominal, 3)
+
+
+FAMILY = "process-delay"
+
 MEASUREMENTS = MeasurementSpec(("x",), ("xdot",))   # the state x and its derivative
 
 
 SCENARIOS = (
     Scenario("process-delay", "6.2.3.1", "process with delay (6.29)-(6.31), unit step under f_m = 0.5 sin(10t): "
              "adaptive SMC on the nonlinear surface vs three linear surfaces (Table 6.1)",
-             DATA, plant, controller, set_point_signals, ("x1", "x2", "x3"), VIEWS, measurements=MEASUREMENTS),
+             DATA, plant, controller, set_point_signals, ("x1", "x2", "x3"), VIEWS, measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
 )

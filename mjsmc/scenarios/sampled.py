@@ -80,6 +80,14 @@ def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
     return discrete_ism.design(loop.control_period, A, B, matrix(nominal, "C", (1, 3), "nominal"), gains)
 
 
+def nominal_model(nominal: dict):
+    """The family's nominal model for a plug-in: (A, B, C) of the continuous plant; sample it with
+    :func:`mjsmc.sampled_data.discretise`."""
+    return (*linear_nominal(nominal, 3, None), matrix(nominal, "C", (1, 3), "nominal"))
+
+
+FAMILY = "discrete-linear"
+
 MEASUREMENTS = MeasurementSpec(("x",), ("xdot",))   # the state x (the discrete laws read x(k) only)
 
 
@@ -87,9 +95,9 @@ SCENARIOS = (
     Scenario("discrete-siso", "6.3.4.1", "SISO plant (6.77)-(6.78) from x(0) = [-1, 1, 1] under 0.3 sin(2πt), "
              "sampled at τ = 0.01 s: discrete CNF-ISM (6.66) vs three discrete ISM (6.57) (Table 6.4)",
              DISCRETE_SISO, siso_plant, controller, set_point_signals, ("x1", "x2", "x3"), VIEWS,
-                 measurements=MEASUREMENTS),
+                 measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
     Scenario("discrete-mimo", "6.3.4.3", "MIMO plant (6.90)-(6.91) from x(0) = [1, 1, -1], sampled at "
              "τ = 0.001 s: discrete CNF-ISM (6.66) vs Abidi et al.'s discrete ISM (Table 6.5)",
              DISCRETE_MIMO, mimo_plant, controller, set_point_signals, ("x1", "x2", "x3"), VIEWS,
-                 measurements=MEASUREMENTS),
+                 measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
 )

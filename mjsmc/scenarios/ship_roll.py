@@ -55,11 +55,18 @@ def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
     return nonlinear_surface.design(loop.control_period, *linear_nominal(nominal, 3), gains)
 
 
+def nominal_model(nominal: dict):
+    """The family's nominal model for a plug-in: (A, B) of (6.38)."""
+    return linear_nominal(nominal, 3)
+
+
+FAMILY = "ship-roll"
+
 MEASUREMENTS = MeasurementSpec(("x",), ("xdot",))   # the state x and its derivative
 
 
 SCENARIOS = (
     Scenario("ship-roll", "6.2.4", "ship roll (6.38)-(6.39) from x(0) = [0.1, 0, 0] under f_m = sin(10t): "
              "adaptive SMC on the nonlinear surface Υ = −50 exp(−100 y²) (Table 6.2)",
-             DATA, plant, controller, set_point_signals, ("x1", "x2", "x3"), VIEWS, measurements=MEASUREMENTS),
+             DATA, plant, controller, set_point_signals, ("x1", "x2", "x3"), VIEWS, measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
 )

@@ -118,12 +118,19 @@ def signals(data: dict) -> Signals:
     return Signals(reference, None, pulse)
 
 
+def nominal_model(nominal: dict):
+    """The family's nominal model for a plug-in: (A_h, b_h, A_v, b_v) of (4.31)-(4.34)."""
+    return nominal_linearization(nominal)
+
+
+FAMILY = "trms"
+
 MEASUREMENTS = MeasurementSpec(("q", "qdot", "act"), ("qddot", "act_dot"))   # yaw, pitch, rates, motor states x5, x6
 
 
 def _scenario(name: str, description: str, case: dict) -> Scenario:
     return Scenario(name, "4.3.11", description, case, plant, controller, signals, ("yaw", "pitch"), VIEWS,
-                    measurements=MEASUREMENTS)
+                    measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model)
 
 
 SCENARIOS = (

@@ -90,10 +90,12 @@ def signals(data: dict) -> Signals:
     return Signals(exp_sum_reference(data["reference"]), sinusoid_disturbance(data["disturbance"]))
 
 
+FAMILY = "two-link"
+
 MEASUREMENTS = MeasurementSpec(("q", "qdot"), ("qddot",))   # joint angles, rates [rad, rad/s]; q̈ [rad/s²]
 
 
 SCENARIOS = (
     Scenario("two-link", "5.4.2", "two-link manipulator tracking q_d under τ_d, nominal masses 0.4/1.2 (Table 5.2)",
-             DATA, plant, controller, signals, ("joint-1", "joint-2"), VIEWS, measurements=MEASUREMENTS),
+             DATA, plant, controller, signals, ("joint-1", "joint-2"), VIEWS, measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
 )

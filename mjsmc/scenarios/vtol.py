@@ -96,16 +96,23 @@ def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
     return ObserverBasedSMC(law, observer, h, name=name)
 
 
+def nominal_model(nominal: dict):
+    """The family's nominal model for a plug-in: (A, B) of the arm, x = [θ, θ̇], u [V]."""
+    return linear_nominal(nominal, 2)
+
+
+FAMILY = "vtol"
+
 MEASUREMENTS = MeasurementSpec(("q",), ("qdot", "qddot"))   # the encoder angle [rad]; rate and acceleration
 
 
 SCENARIOS = (
     Scenario("vtol", "4.5", "1-DOF VTOL arm as (4.140) with f_m (4.141), LESO + Levant + adaptive SMC (4.22), "
              "x(0) = [-0.45, 0]", data("vtol"), plant, controller, set_point_signals, ("pitch",), VIEWS,
-                 measurements=MEASUREMENTS),
+                 measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
     Scenario("vtol-mismatch", "4.5", "the VTOL with the plant's A and B 25 % larger than the controller's (Fig. 4.20)",
-             data("vtol", 1.25), plant, controller, set_point_signals, ("pitch",), VIEWS, measurements=MEASUREMENTS),
+             data("vtol", 1.25), plant, controller, set_point_signals, ("pitch",), VIEWS, measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
     Scenario("vtol-physical", "4.5", "the VTOL from Table 4.5's physical parameters with the motor's electrical lag; "
              "nominal model k_t/(j R_m) (docs/vtol-model.md)", data("vtol-physical"), plant, controller, set_point_signals,
-             ("pitch",), VIEWS, measurements=MEASUREMENTS),
+             ("pitch",), VIEWS, measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
 )

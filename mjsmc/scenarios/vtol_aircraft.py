@@ -58,11 +58,18 @@ def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
     return cls(loop.control_period, **gains, **model)
 
 
+def nominal_model(nominal: dict):
+    """The family's nominal model for a plug-in: (A, B, W_g) of (4.90) and the surface matrix."""
+    return (*linear_nominal(nominal, 4, 2), matrix(nominal, "W_g", (2, 4), "nominal"))
+
+
+FAMILY = "vtol-aircraft"
+
 MEASUREMENTS = MeasurementSpec(("x",), ("xdot",))   # the state x and its derivative
 
 
 SCENARIOS = (
     Scenario("vtol-aircraft", "4.4", "linearised VTOL aircraft (4.130) from x(0) = [2, -2, 1, 1]: adaptive PI surface "
              "vs Wen & Cheng", DATA, plant, controller, set_point_signals, ("x1", "x2", "x3", "x4"), VIEWS,
-                 measurements=MEASUREMENTS),
+                 measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
 )
