@@ -12,7 +12,7 @@ import sys
 
 import numpy as np
 
-from mjsmc.errors import ConfigError, DivergenceError
+from mjsmc.errors import ConfigError, ControllerError, DivergenceError
 
 
 SWEEP_TOOLS = ("export", "report", "replay")
@@ -261,7 +261,7 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as exc:
         print(f"mjsmc: error: {exc}", file=sys.stderr)
         return 2
-    except DivergenceError as exc:
+    except (DivergenceError, ControllerError) as exc:
         print(f"mjsmc: {exc}", file=sys.stderr)
         return 1
     except BrokenPipeError:  # output piped into e.g. `head`

@@ -1,4 +1,5 @@
-"""The two kinds of failure a user meets: bad input, and a simulation that diverged."""
+"""The failures a user meets: bad input, a controller that failed while running, and a simulation
+that diverged."""
 
 from __future__ import annotations
 
@@ -26,3 +27,14 @@ class DivergenceError(RuntimeError):
         self.trace = trace
         parts = ", ".join(f"{k}={np.array2string(np.asarray(v), precision=4, separator=',')}" for k, v in state.items())
         super().__init__(f"simulation diverged at t={t:.6g} s (member {member}): {reason}; state {parts}")
+
+
+class ControllerError(RuntimeError):
+    """A controller raised, or returned a command of the wrong shape, while the loop ran.
+
+    The message is one line naming the controller, the tick and the problem (the CLI prints it and
+    exits 1); ``trace`` holds the run up to that tick (None if it failed in ``reset``)."""
+
+    def __init__(self, message: str, trace=None) -> None:
+        super().__init__(message)
+        self.trace = trace

@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from mjsmc.errors import ConfigError, DivergenceError
+from mjsmc.errors import ConfigError, ControllerError, DivergenceError
 from mjsmc.measurement import Measurement, UndeclaredMeasurement
 from mjsmc.nonideal import Delay, MeasurementNoise, Quantizer, Saturation
 from mjsmc.trace import Trace, TraceBuffer
@@ -243,6 +243,11 @@ def simulate(plant, controller, reference: Callable[[float], np.ndarray], cfg: L
         u_prev = controller.reset(t0, meas, reference(t0))
     except UndeclaredMeasurement as exc:
         raise UndeclaredMeasurement(f"{exc} (in reset, t=0 s)") from None
+    except ConfigError:
+        raise
+    except Exception as exc:                 # a user's controller: one line naming it, exit 1
+        raise ControllerError(f"{who}: reset raised {type(exc).__name__}: {exc} (t=0 s)") from None
+    u_prev = _checked_command(u_prev, plant, who, "reset", "t=0 s")
     n_batch = u_prev.shape[0]
     alive = np.ones(n_batch, dtype=bool)
     diverged_at = np.full(n_batch, np.nan)
@@ -255,10 +260,20 @@ def simulate(plant, controller, reference: Callable[[float], np.ndarray], cfg: L
         ref = reference(t)
         try:
             u_cmd = controller.update(t, meas, ref)
-        except UndeclaredMeasurement as exc:
+        except (UndeclaredMeasurement, ConfigError, Exception) as exc:
             flush(buf.rows)
             tr = buf.trace(controller.channel_names(), {"wall_s": time.perf_counter() - wall0})
-            raise UndeclaredMeasurement(f"{exc} (tick {k}, t={t:.6g} s)", tr) from None
+            where = f"tick {k}, t={t:.6g} s"
+            if isinstance(exc, UndeclaredMeasurement):
+                raise UndeclaredMeasurement(f"{exc} ({where})", tr) from None
+            if isinstance(exc, ConfigError):
+                raise
+            raise ControllerError(f"{who}: update raised {type(exc).__name__}: {exc} ({where})", tr) from None
+        try:
+            u_cmd = _checked_command(u_cmd, plant, who, "update", f"tick {k}, t={t:.6g} s")
+        except ControllerError as exc:
+            flush(buf.rows)
+            raise ControllerError(str(exc), buf.trace(controller.channel_names(), {})) from None
         diverge(k, t, ~_bounded_members({"u": u_cmd}), raw, u_cmd, "non-finite or unbounded control")
         u = delay(u_cmd) if delay is not None else u_cmd
         if sat is not None:
@@ -297,6 +312,19 @@ def simulate(plant, controller, reference: Callable[[float], np.ndarray], cfg: L
         if buf.rows < n_ticks + 1:                   # every member retired: the rest stays NaN
             buf.rows = n_ticks + 1
     return buf.trace(controller.channel_names(), meta)
+
+
+def _checked_command(u, plant, who: str, phase: str, where: str) -> np.ndarray:
+    """The controller's command as an (N, nu) float array; anything else is a ControllerError."""
+    expected = (plant.n_batch, plant.nu)
+    try:
+        arr = np.asarray(u, dtype=float)
+    except (TypeError, ValueError):
+        arr = None
+    if arr is None or arr.shape != expected:
+        got = "a non-numeric value" if arr is None else f"shape {arr.shape}"
+        raise ControllerError(f"{who}: {phase} returned {got}, expected (N, nu) = {expected} ({where})")
+    return u if isinstance(u, np.ndarray) and u.dtype == float else arr
 
 
 def _masked(v: np.ndarray, alive: np.ndarray) -> np.ndarray:

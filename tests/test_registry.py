@@ -132,3 +132,55 @@ def test_the_readme_example_runs():
         assert scope["same"].controller == "PD"
     finally:
         mjsmc.unregister_controller("two-link", "pd")
+
+
+class Faulty(mjsmc.Controller):
+    """Zero torque until tick ``at``, then the fault ``how``."""
+
+    name = "faulty"
+
+    def __init__(self, model, dt: float, at: int = 3, how: str = "raise") -> None:
+        super().__init__(dt)
+        self.at, self.how, self.k = at, how, 0
+
+    def reset(self, t, meas, ref):
+        return np.zeros((meas["q"].shape[0], 2))
+
+    def update(self, t, meas, ref):
+        self.k += 1
+        n = meas["q"].shape[0]
+        if self.k <= self.at:
+            return np.zeros((n, 2))
+        if self.how == "raise":
+            raise ZeroDivisionError("gain schedule hit zero")
+        if self.how == "shape":
+            return np.zeros((n, 3))
+        return np.full((n, 2), np.nan)
+
+
+@pytest.mark.parametrize("how, error, match", [
+    ("raise", "ControllerError", r"controller 'faulty': update raised ZeroDivisionError: gain schedule hit zero \(tick 3"),
+    ("shape", "ControllerError", r"controller 'faulty': update returned shape \(1, 3\), expected \(N, nu\) = \(1, 2\) \(tick 3"),
+    ("nan", "DivergenceError", r"diverged at t=0.015 s .*non-finite or unbounded control"),
+])
+def test_a_controller_fault_is_one_line_naming_it_and_the_tick_with_the_trace_kept(how, error, match):
+    mjsmc.register_controller("two-link", "faulty", Faulty, gains={"at": 3, "how": how})
+    try:
+        with pytest.raises(Exception, match=match) as exc:
+            mjsmc.run("two-link", "faulty", SHORT)
+    finally:
+        mjsmc.unregister_controller("two-link", "faulty")
+    assert type(exc.value).__name__ == error
+    assert len(exc.value.trace) == 3 and np.all(np.isfinite(exc.value.trace["q"]))
+
+
+def test_the_command_line_exits_1_on_a_controller_fault(capsys):
+    from mjsmc.cli import main
+
+    mjsmc.register_controller("two-link", "faulty", Faulty, gains={"at": 3, "how": "raise"})
+    try:
+        assert main(["run", "two-link", "--controller", "faulty", "--duration", "0.1"]) == 1
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "faulty" in err[0] and "tick 3" in err[0]
+    finally:
+        mjsmc.unregister_controller("two-link", "faulty")
