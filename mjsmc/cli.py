@@ -27,7 +27,7 @@ def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="mjsmc", description="MuJoCo test bench for adaptive sliding mode controllers")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     r = sub.add_parser("run", help="run one scenario and print its metrics")
-    r.add_argument("scenario")
+    r.add_argument("scenario", help="a scenario, or an experiment file FILE.toml")
     r.add_argument("--controller", default=None, help="default: the thesis's proposed controller")
     r.add_argument("--duration", type=float, default=None, help="simulated seconds")
     r.add_argument("--control-rate", type=float, default=None, help="controller rate [Hz]")
@@ -42,7 +42,7 @@ def _parser() -> argparse.ArgumentParser:
                     help="also write the table's thesis figures here, fig-<number>.png (needs mjsmc[plots])")
     rp.add_argument("--json", action="store_true")
     cp = sub.add_parser("compare", help="the same case run with each controller, side by side")
-    cp.add_argument("scenario")
+    cp.add_argument("scenario", help="a scenario, or an experiment file FILE.toml")
     cp.add_argument("--controller", default=None, help="NAME,NAME[,...] (default: every controller of the scenario)")
     cp.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
                     help="an override for every run (repeatable; controller.* only with one controller)")
@@ -53,7 +53,7 @@ def _parser() -> argparse.ArgumentParser:
     cp.add_argument("--json", action="store_true", help="print one JSON object")
     sw = sub.add_parser("sweep", help="a parameter sweep into a resumable results file "
                         "(also: sweep export|report|replay FILE ...)")
-    sw.add_argument("scenario", nargs="?", default=None, help="a scenario (or use --preset)")
+    sw.add_argument("scenario", nargs="?", default=None, help="a scenario or an experiment file FILE.toml (or use --preset)")
     sw.add_argument("--preset", default=None, help="a ready-made thesis sweep (see mjsmc list)")
     sw.add_argument("--controller", default=None, help="NAME[,NAME...] (default: the scenario's proposed one)")
     sw.add_argument("--duration", type=float, default=None, help="simulated seconds per run")
@@ -64,7 +64,7 @@ def _parser() -> argparse.ArgumentParser:
     sw.add_argument("--random", action="append", default=[], metavar="KEY=DIST",
                     help="a random axis: uniform(lo,hi), normal(mean,std), loguniform(lo,hi) (repeatable)")
     sw.add_argument("--samples", type=int, default=None, help="random draws (with --random)")
-    sw.add_argument("--seed", type=int, default=0, help="seed of the random draws")
+    sw.add_argument("--seed", type=int, default=None, help="seed of the random draws (default 0)")
     sw.add_argument("--out", default="sweep.sqlite", help="results file (SQLite); re-running resumes it")
     sw.add_argument("--backend", default="local", help="local (process pool) or ray")
     sw.add_argument("--address", default=None, help="an existing Ray cluster (--backend ray)")
@@ -123,10 +123,31 @@ def _fmt_metrics(res) -> str:
     return "\n".join(lines)
 
 
+def _experiment(arg: str, command: str):
+    """The experiment file named by ``arg`` (None if ``arg`` is a scenario name)."""
+    from mjsmc.experiment import is_experiment, load_experiment
+
+    if not is_experiment(arg):
+        return None
+    exp = load_experiment(arg)
+    if exp.has_sweep and command != "sweep":
+        raise ConfigError(f"experiment {arg!r} has a [sweep] table: run it with mjsmc sweep {arg}")
+    return exp
+
+
 def _cmd_run(args) -> int:
     from mjsmc.api import run
 
-    res = run(args.scenario, args.controller, _overrides(args), rrd=args.rrd)
+    scenario, controller, overrides = args.scenario, args.controller, _overrides(args)
+    exp = _experiment(args.scenario, "run")
+    if exp is not None:
+        if controller is None and len(exp.controllers) > 1:
+            raise ConfigError(f"experiment {args.scenario!r} names {len(exp.controllers)} controllers: "
+                              f"run takes one (use mjsmc compare {args.scenario})")
+        scenario = exp.scenario
+        controller = controller or (exp.controllers[0] if exp.controllers else None)
+        overrides = {**exp.overrides, **overrides}
+    res = run(scenario, controller, overrides, rrd=args.rrd)
     print(json.dumps(res.to_json()) if args.json else _fmt_metrics(res))
     return 0
 
@@ -164,8 +185,11 @@ def _cmd_compare(args) -> int:
     overrides = dict(parse_assignment(s) for s in args.sets)
     if args.duration is not None:
         overrides["loop.duration"] = args.duration
-    res = compare(args.scenario, _controller_list(args.controller) or None, overrides,
-                  rrd_dir=args.rrd_dir, plots_dir=args.plots)
+    scenario, ctrls = args.scenario, _controller_list(args.controller)
+    exp = _experiment(args.scenario, "compare")
+    if exp is not None:
+        scenario, ctrls, overrides = exp.scenario, ctrls or list(exp.controllers), {**exp.overrides, **overrides}
+    res = compare(scenario, ctrls or None, overrides, rrd_dir=args.rrd_dir, plots_dir=args.plots)
     paths = [str(p) for p in res.figures]
     if args.json:
         print(json.dumps({**res.to_json(), **({"figures": paths} if args.plots is not None else {})}))
@@ -181,10 +205,27 @@ def _cmd_sweep(args) -> int:
     from mjsmc.sweep import make_spec, run_sweep
     from mjsmc.sweep.presets import preset_spec
 
+    exp = _experiment(args.scenario, "sweep")
+    experiment = None
     if args.preset is not None:
         if args.scenario or args.grid or args.random:
             raise ConfigError("--preset takes no scenario, --grid or --random")
         spec = preset_spec(args.preset, args.sets, args.duration)
+    elif exp is not None:
+        if args.grid or args.random or args.samples is not None or args.seed is not None:
+            raise ConfigError(f"experiment {args.scenario!r} gives the sweep: no --grid, --random, --samples or --seed")
+        if not exp.has_sweep:
+            raise ConfigError(f"experiment {args.scenario!r} has no [sweep] table")
+        from pathlib import Path
+
+        if Path(args.out).resolve() == Path(args.scenario).resolve():
+            raise ConfigError(f"--out {args.out!r} is the experiment file itself")
+        base = {**exp.overrides, **dict(parse_assignment(s) for s in args.sets)}
+        if args.duration is not None:
+            base["loop.duration"] = args.duration
+        spec = make_spec(exp.scenario, _controller_list(args.controller) or list(exp.controllers), base=base,
+                         grid=list(exp.grid), random=list(exp.random), samples=exp.samples, seed=exp.seed)
+        experiment = exp.to_json()
     else:
         if args.scenario is None:
             raise ConfigError("sweep needs a SCENARIO or --preset NAME")
@@ -192,9 +233,9 @@ def _cmd_sweep(args) -> int:
         if args.duration is not None:
             base["loop.duration"] = args.duration
         spec = make_spec(args.scenario, _controller_list(args.controller), base=base, grid=args.grid,
-                         random=args.random, samples=args.samples, seed=args.seed)
+                         random=args.random, samples=args.samples, seed=0 if args.seed is None else args.seed)
     s = run_sweep(spec, args.out, backend=args.backend, workers=args.workers, batch_size=args.batch,
-                  address=args.address, progress=False if args.quiet else None)
+                  address=args.address, progress=False if args.quiet else None, experiment=experiment)
     state = "interrupted" if s.interrupted else "done"
     print(f"sweep {state}: {s.ran} runs run, {s.skipped} already in {s.out}, {s.diverged} diverged, "
           f"{s.total} in the sweep" + ("; re-run the same command to resume" if s.interrupted else ""))

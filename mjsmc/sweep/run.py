@@ -30,11 +30,13 @@ def sweep_key(spec: SweepSpec) -> str:
 
 
 def run_sweep(spec: SweepSpec, out: str | Path = "sweep.sqlite", *, backend: str = "local", workers: int | None = None,
-              batch_size: int = 64, address: str | None = None, progress: bool | None = None) -> SweepSummary:
+              batch_size: int = 64, address: str | None = None, progress: bool | None = None,
+              experiment: dict | None = None) -> SweepSummary:
     """Run every run of ``spec`` not yet in ``out``; rows are committed per work unit.
 
     ``progress``: draw a bar on stderr (default: when stderr is a terminal). Ctrl-C stops the
-    sweep, keeps every finished unit and returns with ``interrupted=True``.
+    sweep, keeps every finished unit and returns with ``interrupted=True``. ``experiment``
+    (``{"path", "text"}`` of an experiment file) is stored with the sweep's specification.
     """
     from mjsmc.scenarios import get_scenario
     from mjsmc.sweep.execute import default_workers
@@ -44,7 +46,8 @@ def run_sweep(spec: SweepSpec, out: str | Path = "sweep.sqlite", *, backend: str
     by_key = {r.key: r for r in runs}
     summary = SweepSummary(len(runs), 0, 0, 0, False, str(out))
     with ResultsDB(out) as db:
-        db.register_sweep(skey, spec.to_json(), get_scenario(spec.scenario).channels)
+        stored = {**spec.to_json(), **({"experiment": experiment} if experiment is not None else {})}
+        db.register_sweep(skey, stored, get_scenario(spec.scenario).channels)
         done = db.done_keys()
         todo = [r for r in runs if r.key not in done]
         summary.skipped = len(runs) - len(todo)
