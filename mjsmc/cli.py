@@ -102,7 +102,7 @@ def _overrides(args) -> dict:
     out = dict(parse_assignment(s) for s in args.sets)
     if args.duration is not None:
         out["loop.duration"] = args.duration
-    if args.control_rate is not None:
+    if getattr(args, "control_rate", None) is not None:     # run only
         out["loop.control_rate"] = args.control_rate
     return out
 
@@ -180,11 +180,8 @@ def _controller_list(text: str | None) -> list[str]:
 
 def _cmd_compare(args) -> int:
     from mjsmc.compare import compare, format_comparison
-    from mjsmc.overrides import parse_assignment
 
-    overrides = dict(parse_assignment(s) for s in args.sets)
-    if args.duration is not None:
-        overrides["loop.duration"] = args.duration
+    overrides = _overrides(args)
     scenario, ctrls = args.scenario, _controller_list(args.controller)
     exp = _experiment(args.scenario, "compare")
     if exp is not None:
@@ -201,7 +198,6 @@ def _cmd_compare(args) -> int:
 
 
 def _cmd_sweep(args) -> int:
-    from mjsmc.overrides import parse_assignment
     from mjsmc.sweep import make_spec, run_sweep
     from mjsmc.sweep.presets import preset_spec
 
@@ -220,18 +216,14 @@ def _cmd_sweep(args) -> int:
 
         if Path(args.out).resolve() == Path(args.scenario).resolve():
             raise ConfigError(f"--out {args.out!r} is the experiment file itself")
-        base = {**exp.overrides, **dict(parse_assignment(s) for s in args.sets)}
-        if args.duration is not None:
-            base["loop.duration"] = args.duration
+        base = {**exp.overrides, **_overrides(args)}
         spec = make_spec(exp.scenario, _controller_list(args.controller) or list(exp.controllers), base=base,
                          grid=list(exp.grid), random=list(exp.random), samples=exp.samples, seed=exp.seed)
         experiment = exp.to_json()
     else:
         if args.scenario is None:
             raise ConfigError("sweep needs a SCENARIO or --preset NAME")
-        base = dict(parse_assignment(s) for s in args.sets)
-        if args.duration is not None:
-            base["loop.duration"] = args.duration
+        base = _overrides(args)
         spec = make_spec(args.scenario, _controller_list(args.controller), base=base, grid=args.grid,
                          random=args.random, samples=args.samples, seed=0 if args.seed is None else args.seed)
     s = run_sweep(spec, args.out, backend=args.backend, workers=args.workers, batch_size=args.batch,

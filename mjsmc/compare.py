@@ -1,7 +1,8 @@
 """The same case run with each controller, side by side: ``mjsmc compare``.
 
-Every controller runs on the same scenario with the same overrides (:func:`mjsmc.api.run`,
-so each value is bit for bit the one ``mjsmc run`` gives). Per controller and channel: IAE,
+Every controller runs on the same scenario with the same overrides (built by ``Scenario.setup``
+and run by :func:`mjsmc.api.execute`, as ``mjsmc run`` does, so each value is bit for bit the one
+``mjsmc run`` gives). Per controller and channel: IAE,
 TV, energy, error and control index, max |e| after the transient and, for a set-point case
 (a constant reference with a step on the channel), overshoot, rise and settling time. Each
 (metric, channel) row orders the controllers best first (smaller is better; overshoot by its
@@ -19,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from mjsmc import metrics as mx
-from mjsmc.api import RunResult, run
+from mjsmc.api import RunResult, execute
 from mjsmc.errors import ConfigError
 
 RUN_METRICS = ("iae", "tv", "energy", "error_index", "control_index", "max_error_after_transient")
@@ -81,13 +82,12 @@ def _validate(scenario: str, controllers, overrides: dict, plots: bool):
     if gains and len(ctrls) > 1:
         raise ConfigError(f"{gains[0]!r} sets a gain of one controller, and each controller has its own gains; "
                           "compare without controller.* overrides or with one controller")
-    for c in ctrls:                          # every key and value checked for every controller, before any run
-        scn.setup(None, c, overrides)
+    setups = {c: scn.setup(None, c, overrides) for c in ctrls}   # every value checked, before any run
     if plots:
         from mjsmc.figures import _import_matplotlib
 
         _import_matplotlib()                 # ConfigError(PLOTS_HINT) if matplotlib is missing
-    return scn, ctrls
+    return scn, setups
 
 
 def _set_point_channels(res: RunResult) -> list[bool]:
@@ -167,13 +167,13 @@ def compare(scenario: str, controllers: list[str] | tuple[str, ...] | None = Non
     ``rrd_dir``, one recording per controller, ``<scenario>-<controller>.rrd``; with
     ``plots_dir``, ``compare-<scenario>-output.png`` and ``compare-<scenario>-input.png``."""
     overrides = dict(overrides or {})
-    scn, ctrls = _validate(scenario, controllers, overrides, plots_dir is not None)
+    scn, setups = _validate(scenario, controllers, overrides, plots_dir is not None)
+    ctrls = tuple(setups)
     if rrd_dir is not None:
         Path(rrd_dir).mkdir(parents=True, exist_ok=True)
     results = {}
-    for c in ctrls:
-        rrd = None if rrd_dir is None else Path(rrd_dir) / f"{scn.name}-{c}.rrd"
-        results[c] = run(scn.name, c, overrides=overrides, rrd=rrd)
+    for c, setup in setups.items():              # the validated cases themselves are run
+        results[c] = execute(setup, None if rrd_dir is None else Path(rrd_dir) / f"{scn.name}-{c}.rrd")
     rows = _rows(scn.channels, ctrls, results)
     paths: list[Path] = []
     if plots_dir is not None:

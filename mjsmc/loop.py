@@ -189,11 +189,11 @@ def simulate(plant, controller, reference: Callable[[float], np.ndarray], cfg: L
     def sense(t: float) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
         """(true state, what the controller measures)."""
         raw = plant.measure(t, disturbance)
-        meas = noise(raw, pos_key, vel_key) if noise is not None else dict(raw)
-        if quant is not None:
+        meas = noise(raw, pos_key, vel_key) if noise is not None else raw
+        # a new mapping either way (the declared keys, or a copy), so quantisation never touches raw
+        meas = Measurement(meas, measurements, who) if measurements is not None else dict(meas)
+        if quant is not None and pos_key in meas:
             meas[pos_key] = quant(meas[pos_key])
-        if measurements is not None:
-            meas = Measurement(meas, measurements, who)
         return raw, meas
 
     def flush(upto: int) -> None:
@@ -238,16 +238,12 @@ def simulate(plant, controller, reference: Callable[[float], np.ndarray], cfg: L
         plant.retire(idx)
 
     t0 = 0.0
+    command_shape = (plant.n_batch, plant.nu)           # what reset and update must return
     _, meas = sense(t0)
     try:
-        u_prev = controller.reset(t0, meas, reference(t0))
-    except UndeclaredMeasurement as exc:
-        raise UndeclaredMeasurement(f"{exc} (in reset, t=0 s)") from None
-    except ConfigError:
-        raise
-    except Exception as exc:                 # a user's controller: one line naming it, exit 1
-        raise ControllerError(f"{who}: reset raised {type(exc).__name__}: {exc} (t=0 s)") from None
-    u_prev = _checked_command(u_prev, plant, who, "reset", "t=0 s")
+        u_prev = _checked_command(controller.reset(t0, meas, reference(t0)), command_shape)
+    except Exception as exc:
+        raise _controller_fault(exc, who, "reset", "t=0 s", None) from None
     n_batch = u_prev.shape[0]
     alive = np.ones(n_batch, dtype=bool)
     diverged_at = np.full(n_batch, np.nan)
@@ -259,21 +255,11 @@ def simulate(plant, controller, reference: Callable[[float], np.ndarray], cfg: L
         diverge(k, t, ~_bounded_members(raw), raw, None, "non-finite or unbounded state")
         ref = reference(t)
         try:
-            u_cmd = controller.update(t, meas, ref)
-        except (UndeclaredMeasurement, ConfigError, Exception) as exc:
+            u_cmd = _checked_command(controller.update(t, meas, ref), command_shape)
+        except Exception as exc:             # the run so far is kept with the error
             flush(buf.rows)
             tr = buf.trace(controller.channel_names(), {"wall_s": time.perf_counter() - wall0})
-            where = f"tick {k}, t={t:.6g} s"
-            if isinstance(exc, UndeclaredMeasurement):
-                raise UndeclaredMeasurement(f"{exc} ({where})", tr) from None
-            if isinstance(exc, ConfigError):
-                raise
-            raise ControllerError(f"{who}: update raised {type(exc).__name__}: {exc} ({where})", tr) from None
-        try:
-            u_cmd = _checked_command(u_cmd, plant, who, "update", f"tick {k}, t={t:.6g} s")
-        except ControllerError as exc:
-            flush(buf.rows)
-            raise ControllerError(str(exc), buf.trace(controller.channel_names(), {})) from None
+            raise _controller_fault(exc, who, "update", f"tick {k}, t={t:.6g} s", tr) from None
         diverge(k, t, ~_bounded_members({"u": u_cmd}), raw, u_cmd, "non-finite or unbounded control")
         u = delay(u_cmd) if delay is not None else u_cmd
         if sat is not None:
@@ -314,17 +300,33 @@ def simulate(plant, controller, reference: Callable[[float], np.ndarray], cfg: L
     return buf.trace(controller.channel_names(), meta)
 
 
-def _checked_command(u, plant, who: str, phase: str, where: str) -> np.ndarray:
-    """The controller's command as an (N, nu) float array; anything else is a ControllerError."""
-    expected = (plant.n_batch, plant.nu)
-    try:
-        arr = np.asarray(u, dtype=float)
-    except (TypeError, ValueError):
-        arr = None
-    if arr is None or arr.shape != expected:
-        got = "a non-numeric value" if arr is None else f"shape {arr.shape}"
-        raise ControllerError(f"{who}: {phase} returned {got}, expected (N, nu) = {expected} ({where})")
-    return u if isinstance(u, np.ndarray) and u.dtype == float else arr
+class _BadCommand(Exception):
+    """A command that is not an (N, nu) array of numbers (turned into a ControllerError)."""
+
+
+def _checked_command(u, shape: tuple[int, int]) -> np.ndarray:
+    """The controller's command as an (N, nu) = ``shape`` float array (the array itself when it is one)."""
+    if not (isinstance(u, np.ndarray) and u.dtype == float):
+        try:
+            u = np.asarray(u, dtype=float)
+        except (TypeError, ValueError):
+            raise _BadCommand("a non-numeric value") from None
+    if u.shape != shape:
+        raise _BadCommand(f"shape {u.shape}, expected (N, nu) = {shape}")
+    return u
+
+
+def _controller_fault(exc: Exception, who: str, phase: str, where: str, trace) -> Exception:
+    """The one-line error for an exception out of a controller's ``phase`` at ``where``: an
+    undeclared read or bad input as such, anything else a :class:`ControllerError`; each carries
+    the trace so far."""
+    if isinstance(exc, UndeclaredMeasurement):
+        return UndeclaredMeasurement(f"{exc} ({where})", trace)
+    if isinstance(exc, ConfigError):
+        return exc
+    if isinstance(exc, _BadCommand):
+        return ControllerError(f"{who}: {phase} returned {exc} ({where})", trace)
+    return ControllerError(f"{who}: {phase} raised {type(exc).__name__}: {exc} ({where})", trace)
 
 
 def _masked(v: np.ndarray, alive: np.ndarray) -> np.ndarray:

@@ -22,7 +22,7 @@ from __future__ import annotations
 import copy
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -141,22 +141,24 @@ class Scenario:
                               f"known: {', '.join(self.controllers)}")
         return name
 
-    def _gains(self, name: str) -> dict:
-        if name in self.data["controllers"]:
-            return self.data["controllers"][name]
-        return copy.deepcopy(dict(registered(self.family)[name].gains))
-
     def data_for(self, controller: str | None, overrides: Mapping[str, Any] | None = None) -> dict:
         """The data of one run: the running controller's gains under ``"controller"`` and the
         overrides applied by the dotted keys the user typed (errors name those keys)."""
-        name = self.resolve_controller(controller)
+        return self._data(self._gains(self.resolve_controller(controller)), overrides)
+
+    def _gains(self, name: str) -> Mapping[str, Any]:
+        if name in self.data["controllers"]:
+            return self.data["controllers"][name]
+        return registered(self.family)[name].gains
+
+    def _data(self, gains: Mapping[str, Any], overrides: Mapping[str, Any] | None) -> dict:
         for key in overrides or {}:
             if key.split(".", 1)[0] == "controllers":
                 raise ConfigError(f"unknown key {key!r}: set the running controller's gains as controller.<gain> "
                                   "(choose the controller with --controller)")
         base = {k: v for k, v in self.data.items() if k != "controllers"}
-        base["controller"] = self._gains(name)
-        return apply_overrides(base, dict(overrides or {}))
+        base["controller"] = dict(gains)
+        return apply_overrides(base, dict(overrides or {}))       # a deep copy
 
     def setup(self, members: Sequence[Mapping[str, Any]] | None = None, controller: Any = None,
               overrides: Mapping[str, Any] | None = None) -> Setup:
@@ -168,26 +170,45 @@ class Scenario:
 
         Every value is checked here, before anything runs: unknown keys, bad shapes, loop
         settings, plant parameters, gains and the nominal model all raise :class:`ConfigError`."""
-        if controller is not None and not isinstance(controller, str):
-            return self._setup_given(members, controller, overrides)
-        name = self.resolve_controller(controller)
+        if controller is None or isinstance(controller, str):
+            name = self.resolve_controller(controller)
+            if name in self.data["controllers"]:
+                def make(d: dict, loop: LoopConfig):
+                    return self.controller(name, copy.deepcopy(d["controller"]), copy.deepcopy(d["nominal"]), loop)
+            else:
+                factory = registered(self.family)[name].factory
+
+                def make(d: dict, loop: LoopConfig):
+                    return _call_factory(name, factory, self.nominal_model(copy.deepcopy(d["nominal"])),
+                                         loop.control_period, copy.deepcopy(d["controller"]))
+            return self._build(members, name, self._gains(name), overrides, make)
+        given, name = controller, _label(controller)
+        for key in overrides or {}:
+            if key.split(".", 1)[0] == "controller":
+                raise ConfigError(f"{key!r}: a controller given as an object or factory takes its gains in "
+                                  "Python; register it (mjsmc.register_controller) to set them with controller.*")
+
+        def make_given(d: dict, loop: LoopConfig):
+            if _is_controller(given):
+                return given
+            return _call_factory(name, given, self.nominal_model(copy.deepcopy(d["nominal"])), loop.control_period, {})
+        return self._build(members, name, {}, overrides, make_given)
+
+    def _build(self, members, name: str, gains: Mapping[str, Any], overrides: Mapping[str, Any] | None,
+               make: Callable[[dict, LoopConfig], Any]) -> Setup:
+        """The case with controller ``name`` made by ``make(data of member 0, loop)``."""
         members = [dict(m) for m in (members if members else [{}])]
         for m in members:
             for key in m:
                 if not key.startswith(MEMBER_PREFIXES):
                     raise ConfigError(f"batch members may differ only in plant.* and initial.*, got {key!r}")
         common = dict(overrides or {})
-        datas = tuple(self.data_for(name, {**common, **m}) for m in members)
+        datas = tuple(self._data(gains, {**common, **m}) for m in members)
         d0 = datas[0]
         loop = LoopConfig.from_data(d0["loop"])
         metrics = MetricSpec.from_data(d0["metrics"])
         plant = self.plant([{"plant": d["plant"], "initial": d["initial"]} for d in datas], loop)
-        if name in self.data["controllers"]:
-            ctrl = self.controller(name, copy.deepcopy(d0["controller"]), copy.deepcopy(d0["nominal"]), loop)
-        else:
-            plugin = registered(self.family)[name]
-            ctrl = _call_factory(name, plugin.factory, self.nominal_model(copy.deepcopy(d0["nominal"])),
-                                 loop.control_period, copy.deepcopy(d0["controller"]))
+        ctrl = make(d0, loop)
         signals = self.signals({"reference": d0["reference"], "disturbance": d0["disturbance"]})
         exact = d0["sensors"]["exact_derivative"]
         if not isinstance(exact, bool):
@@ -197,20 +218,10 @@ class Scenario:
                      self.measurements.keys(exact), who)
 
 
-    def _setup_given(self, members, given: Any, overrides: Mapping[str, Any] | None) -> Setup:
-        """A setup with a controller object or factory given directly (no gains in the data)."""
-        label = getattr(given, "name", None) if _is_controller(given) else getattr(given, "__name__", None)
-        label = label if isinstance(label, str) and label else type(given).__name__
-        for key in overrides or {}:
-            if key.split(".", 1)[0] == "controller":
-                raise ConfigError(f"{key!r}: a controller given as an object or factory takes its gains in "
-                                  "Python; register it (mjsmc.register_controller) to set them with controller.*")
-        base = replace(self, data={**self.data, "controllers": {**self.data["controllers"], "_given": {}}},
-                       controller=lambda n, g, nom, loop: (given if _is_controller(given) else
-                                                           _call_factory(label, given, self.nominal_model(nom),
-                                                                         loop.control_period, {})))
-        setup = base.setup(members, "_given", overrides)
-        return replace(setup, controller_name=label, who=setup.who.replace("'_given'", repr(label)))
+def _label(given: Any) -> str:
+    """A display name for a controller given as an object (its ``name``) or a factory (its ``__name__``)."""
+    label = getattr(given, "name", None) if _is_controller(given) else getattr(given, "__name__", None)
+    return label if isinstance(label, str) and label else type(given).__name__
 
 
 def _is_controller(obj: Any) -> bool:
@@ -313,3 +324,31 @@ def set_point_signals(data: dict) -> Signals:
     from mjsmc.signals import ConstantReference
 
     return Signals(ConstantReference(tuple(data["reference"]["value"])))
+
+
+STATE_MEASUREMENTS = MeasurementSpec(("x",), ("xdot",))
+"""A state-space plant's measurement spec: the state x, and ẋ with the exact-derivative sensor."""
+
+
+def linear_model(n: int, m: int | None = 1) -> Callable[[dict], tuple[np.ndarray, np.ndarray]]:
+    """The ``nominal_model`` of a family whose model is (A (n, n), B (n, m)) = ``nominal.A``, ``nominal.B``."""
+    def nominal_model(nominal: dict) -> tuple[np.ndarray, np.ndarray]:
+        """The family's nominal model for a plug-in: (A, B) of ``nominal.A``, ``nominal.B``."""
+        return linear_nominal(nominal, n, m)
+
+    return nominal_model
+
+
+NONLINEAR_SURFACE_VIEWS = {"state x": ["q"], "input u": ["u"], "s and σ": ["ctrl/s", "ctrl/sigma"],
+                           "Υ": ["ctrl/upsilon"], "adaptive gain T̂": ["ctrl/T_hat"]}
+
+
+def nonlinear_surface_controller(n: int) -> ControllerFactory:
+    """The controller factory of a regular-form plant of order n under the section 6.2 design:
+    the adaptive SMC on the nonlinear (6.23) or linear (6.37) surface, on ``nominal.A``, ``nominal.B``."""
+    from mjsmc.controllers import nonlinear_surface
+
+    def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
+        return nonlinear_surface.design(loop.control_period, *linear_nominal(nominal, n), gains)
+
+    return controller

@@ -15,9 +15,9 @@ from mjsmc.controllers.terminal import AdaptiveTSMLinear
 from mjsmc.controllers.twisting import DefoortChain
 from mjsmc.loop import LoopConfig
 from mjsmc.plants import integrator_chains as ic
-from mjsmc.measurement import MeasurementSpec
 from mjsmc.scenarios.base import (
     EXACT_DERIVATIVE,
+    STATE_MEASUREMENTS,
     Scenario,
     ideal_loop,
     linear_nominal,
@@ -119,19 +119,18 @@ def nominal_model(nominal: dict):
 
 FAMILY = "integrator-chain"
 
-MEASUREMENTS = MeasurementSpec(("x",), ("xdot",))   # the state x and its derivative
 
 
 SCENARIOS = (
     Scenario("triple-integrator", "5.3", "triple integrator (5.21) with p(x) = 7 sin(10 x1), x(0) = [1, 0, -1]",
              TRIPLE_INTEGRATOR, plant, controller, set_point_signals, _CHANNELS, {**_VIEWS, "adaptive gains B̂": ["ctrl/B_hat"]},
-                 measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
+                 measurements=STATE_MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
     Scenario("integral-triple", "3.4.1", "triple integrator (3.26) with p(x) = sin(10 x1), x(0) = [1, 0, -1]: "
              "adaptive integral SMC (3.22) vs Defoort's ISM (3.13)",
              INTEGRAL_TRIPLE, plant, controller, set_point_signals, _CHANNELS, {**_VIEWS, "adaptive gain T̂": ["ctrl/T_hat"]},
-                 measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
+                 measurements=STATE_MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
     Scenario("triple-nonlinear", "6.2.5", "triple integrator (6.43) from x(0) = [1, 0, -1]: adaptive SMC on the "
              "nonlinear surface vs Defoort et al.'s controller (Table 6.3)",
              TRIPLE_NONLINEAR, plant, controller, set_point_signals, _CHANNELS, {**_VIEWS, "adaptive gain T̂": ["ctrl/T_hat"]},
-                 measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
+                 measurements=STATE_MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
 )

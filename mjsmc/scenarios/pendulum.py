@@ -70,5 +70,6 @@ MEASUREMENTS = MeasurementSpec(("q", "qdot"), ("qddot",))   # pole angle, rate; 
 SCENARIOS = (
     Scenario("pendulum", "3.4.2", "inverted pendulum (3.27) on a MuJoCo cart tracking x_d = sin(0.5πt) under "
              "Δ = 7 sin(10 x1) + cos x2: adaptive integral SMC (3.22) vs Defoort's ISM (3.13)",
-             DATA, plant, controller, signals, ("pole",), VIEWS, measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
+             DATA, plant, controller, signals, ("pole",), VIEWS,
+             measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
 )

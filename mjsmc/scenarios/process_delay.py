@@ -6,15 +6,15 @@ the [0/1] Padé realisation ``nominal.A``, ``nominal.B`` of (6.31).
 
 from __future__ import annotations
 
-from mjsmc.controllers import nonlinear_surface
-from mjsmc.loop import LoopConfig
 from mjsmc.plants import process_delay as pd
-from mjsmc.measurement import MeasurementSpec
 from mjsmc.scenarios.base import (
     EXACT_DERIVATIVE,
+    NONLINEAR_SURFACE_VIEWS,
+    STATE_MEASUREMENTS,
     Scenario,
     ideal_loop,
-    linear_nominal,
+    linear_model,
+    nonlinear_surface_controller,
     set_point_signals,
     state_space_plant,
 )
@@ -40,30 +40,13 @@ DATA = {
     },
 }
 
-VIEWS = {"state x": ["q"], "input u": ["u"], "s and σ": ["ctrl/s", "ctrl/sigma"], "Υ": ["ctrl/upsilon"],
-         "adaptive gain T̂": ["ctrl/T_hat"]}
-
-
 plant = state_space_plant(pd.dynamics, pd.ProcessDelayParams, 3)
-
-
-def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
-    """The adaptive SMC on the nonlinear (6.23) or linear (6.37) surface, designed on the nominal model."""
-    return nonlinear_surface.design(loop.control_period, *linear_nominal(nominal, 3), gains)
-
-
-def nominal_model(nominal: dict):
-    """The family's nominal model for a plug-in: (A, B) of (6.31)."""
-    return linear_nominal(nominal, 3)
-
-
-FAMILY = "process-delay"
-
-MEASUREMENTS = MeasurementSpec(("x",), ("xdot",))   # the state x and its derivative
 
 
 SCENARIOS = (
     Scenario("process-delay", "6.2.3.1", "process with delay (6.29)-(6.31), unit step under f_m = 0.5 sin(10t): "
              "adaptive SMC on the nonlinear surface vs three linear surfaces (Table 6.1)",
-             DATA, plant, controller, set_point_signals, ("x1", "x2", "x3"), VIEWS, measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
+             DATA, plant, nonlinear_surface_controller(3), set_point_signals, ("x1", "x2", "x3"),
+             NONLINEAR_SURFACE_VIEWS,
+             measurements=STATE_MEASUREMENTS, family="process-delay", nominal_model=linear_model(3)),
 )

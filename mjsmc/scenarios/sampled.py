@@ -12,9 +12,9 @@ import math
 from mjsmc.controllers import discrete_ism
 from mjsmc.loop import LoopConfig
 from mjsmc.plants import sampled_examples as se
-from mjsmc.measurement import MeasurementSpec
 from mjsmc.scenarios.base import (
     EXACT_DERIVATIVE,
+    STATE_MEASUREMENTS,
     Scenario,
     ideal_loop,
     linear_nominal,
@@ -88,16 +88,15 @@ def nominal_model(nominal: dict):
 
 FAMILY = "discrete-linear"
 
-MEASUREMENTS = MeasurementSpec(("x",), ("xdot",))   # the state x (the discrete laws read x(k) only)
 
 
 SCENARIOS = (
     Scenario("discrete-siso", "6.3.4.1", "SISO plant (6.77)-(6.78) from x(0) = [-1, 1, 1] under 0.3 sin(2πt), "
              "sampled at τ = 0.01 s: discrete CNF-ISM (6.66) vs three discrete ISM (6.57) (Table 6.4)",
              DISCRETE_SISO, siso_plant, controller, set_point_signals, ("x1", "x2", "x3"), VIEWS,
-                 measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
+                 measurements=STATE_MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
     Scenario("discrete-mimo", "6.3.4.3", "MIMO plant (6.90)-(6.91) from x(0) = [1, 1, -1], sampled at "
              "τ = 0.001 s: discrete CNF-ISM (6.66) vs Abidi et al.'s discrete ISM (Table 6.5)",
              DISCRETE_MIMO, mimo_plant, controller, set_point_signals, ("x1", "x2", "x3"), VIEWS,
-                 measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
+                 measurements=STATE_MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
 )

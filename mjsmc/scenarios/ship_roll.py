@@ -11,15 +11,15 @@ gives for the stated R = 0.34 I. ε (dead zone) is not given: 0.01, as in 6.2.3.
 
 from __future__ import annotations
 
-from mjsmc.controllers import nonlinear_surface
-from mjsmc.loop import LoopConfig
 from mjsmc.plants import ship_roll as sr
-from mjsmc.measurement import MeasurementSpec
 from mjsmc.scenarios.base import (
     EXACT_DERIVATIVE,
+    NONLINEAR_SURFACE_VIEWS,
+    STATE_MEASUREMENTS,
     Scenario,
     ideal_loop,
-    linear_nominal,
+    linear_model,
+    nonlinear_surface_controller,
     set_point_signals,
     state_space_plant,
 )
@@ -43,30 +43,13 @@ DATA = {
     },
 }
 
-VIEWS = {"state x": ["q"], "input u": ["u"], "s and σ": ["ctrl/s", "ctrl/sigma"], "Υ": ["ctrl/upsilon"],
-         "adaptive gain T̂": ["ctrl/T_hat"]}
-
-
 plant = state_space_plant(sr.dynamics, sr.ShipRollParams, 3)
-
-
-def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
-    """The adaptive SMC on the nonlinear surface (6.23) with the printed or the (6.9) P."""
-    return nonlinear_surface.design(loop.control_period, *linear_nominal(nominal, 3), gains)
-
-
-def nominal_model(nominal: dict):
-    """The family's nominal model for a plug-in: (A, B) of (6.38)."""
-    return linear_nominal(nominal, 3)
-
-
-FAMILY = "ship-roll"
-
-MEASUREMENTS = MeasurementSpec(("x",), ("xdot",))   # the state x and its derivative
 
 
 SCENARIOS = (
     Scenario("ship-roll", "6.2.4", "ship roll (6.38)-(6.39) from x(0) = [0.1, 0, 0] under f_m = sin(10t): "
              "adaptive SMC on the nonlinear surface Υ = −50 exp(−100 y²) (Table 6.2)",
-             DATA, plant, controller, set_point_signals, ("x1", "x2", "x3"), VIEWS, measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
+             DATA, plant, nonlinear_surface_controller(3), set_point_signals, ("x1", "x2", "x3"),
+             NONLINEAR_SURFACE_VIEWS,
+             measurements=STATE_MEASUREMENTS, family="ship-roll", nominal_model=linear_model(3)),
 )

@@ -97,5 +97,6 @@ MEASUREMENTS = MeasurementSpec(("q", "qdot"), ("qddot",))   # joint angles, rate
 
 SCENARIOS = (
     Scenario("two-link", "5.4.2", "two-link manipulator tracking q_d under τ_d, nominal masses 0.4/1.2 (Table 5.2)",
-             DATA, plant, controller, signals, ("joint-1", "joint-2"), VIEWS, measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
+             DATA, plant, controller, signals, ("joint-1", "joint-2"), VIEWS,
+             measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
 )

@@ -20,6 +20,7 @@ from mjsmc.scenarios.base import (
     Scenario,
     ideal_loop,
     initial_states,
+    linear_model,
     linear_nominal,
     params_of,
     set_point_signals,
@@ -96,9 +97,7 @@ def controller(name: str, gains: dict, nominal: dict, loop: LoopConfig):
     return ObserverBasedSMC(law, observer, h, name=name)
 
 
-def nominal_model(nominal: dict):
-    """The family's nominal model for a plug-in: (A, B) of the arm, x = [θ, θ̇], u [V]."""
-    return linear_nominal(nominal, 2)
+nominal_model = linear_model(2)          # for a plug-in: (A, B) of the arm, x = [θ, θ̇], u [V]
 
 
 FAMILY = "vtol"
@@ -111,7 +110,8 @@ SCENARIOS = (
              "x(0) = [-0.45, 0]", data("vtol"), plant, controller, set_point_signals, ("pitch",), VIEWS,
                  measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
     Scenario("vtol-mismatch", "4.5", "the VTOL with the plant's A and B 25 % larger than the controller's (Fig. 4.20)",
-             data("vtol", 1.25), plant, controller, set_point_signals, ("pitch",), VIEWS, measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
+             data("vtol", 1.25), plant, controller, set_point_signals, ("pitch",), VIEWS,
+             measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
     Scenario("vtol-physical", "4.5", "the VTOL from Table 4.5's physical parameters with the motor's electrical lag; "
              "nominal model k_t/(j R_m) (docs/vtol-model.md)", data("vtol-physical"), plant, controller, set_point_signals,
              ("pitch",), VIEWS, measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),

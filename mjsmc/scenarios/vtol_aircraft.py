@@ -10,9 +10,9 @@ from __future__ import annotations
 from mjsmc.controllers.adaptive_pi_surface import AdaptivePISurfaceSMC, WenChengSMC
 from mjsmc.loop import LoopConfig
 from mjsmc.plants import vtol_aircraft as va
-from mjsmc.measurement import MeasurementSpec
 from mjsmc.scenarios.base import (
     EXACT_DERIVATIVE,
+    STATE_MEASUREMENTS,
     Scenario,
     ideal_loop,
     linear_nominal,
@@ -65,11 +65,10 @@ def nominal_model(nominal: dict):
 
 FAMILY = "vtol-aircraft"
 
-MEASUREMENTS = MeasurementSpec(("x",), ("xdot",))   # the state x and its derivative
 
 
 SCENARIOS = (
     Scenario("vtol-aircraft", "4.4", "linearised VTOL aircraft (4.130) from x(0) = [2, -2, 1, 1]: adaptive PI surface "
              "vs Wen & Cheng", DATA, plant, controller, set_point_signals, ("x1", "x2", "x3", "x4"), VIEWS,
-                 measurements=MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
+                 measurements=STATE_MEASUREMENTS, family=FAMILY, nominal_model=nominal_model),
 )
