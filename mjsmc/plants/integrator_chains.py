@@ -56,8 +56,11 @@ def perturbation(x: np.ndarray, params: ChainParams) -> np.ndarray:
 def dynamics(t: float, x: np.ndarray, u: np.ndarray, params: ChainParams = PARAMS_326) -> np.ndarray:
     """ẋ of (5.21) / (3.26) / (6.43) for a batch: x (N, 3), u (N, 1) -> (N, 3)."""
     x = np.asarray(x, dtype=float)
-    u = np.asarray(u, dtype=float)
-    return np.stack([x[:, 1], x[:, 2], u[:, 0] + perturbation(x, params)], axis=1)
+    xdot = np.empty_like(x)                 # called at every solver stage: no temporaries beyond need
+    xdot[:, 0] = x[:, 1]
+    xdot[:, 1] = x[:, 2]
+    xdot[:, 2] = np.asarray(u, dtype=float)[:, 0] + params.a * np.sin(params.omega * x[:, 0])
+    return xdot
 
 
 def output(x: np.ndarray) -> np.ndarray:
