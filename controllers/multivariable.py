@@ -144,10 +144,11 @@ class AdaptiveSMCLaw:
             s = s + _dot(self.I, self.c3)
         return s
 
-    def rates(self, E: np.ndarray, Edot: np.ndarray, u: np.ndarray, sdot: np.ndarray | None = None
-              ) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-        """u̇ and T̂̇ at one instant from E, Ė (used for ė1 and, unless ``sdot`` is given, ṡ)."""
-        s = self._surface(E)
+    def rates(self, E: np.ndarray, Edot: np.ndarray, u: np.ndarray, sdot: np.ndarray | None = None,
+              s: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        """u̇ and T̂̇ at one instant from E, Ė (used for ė1 and, unless ``sdot`` is given, ṡ); ``s``:
+        the surface of E, if already formed."""
+        s = self._surface(E) if s is None else s
         if self.c3 is not None:
             k = self.c3.size
             e1, e1dot = E[:, :k], Edot[:, :k]
@@ -163,16 +164,19 @@ class AdaptiveSMCLaw:
 
     def step(self, E: np.ndarray, Edot_meas: np.ndarray | None, u: np.ndarray) -> tuple[np.ndarray, dict]:
         """One tick: return the new u (N,) (u + h u̇) and the internal signals; updates T̂, ∫e1."""
-        Edot_nom = _rows_times(E, self.A) + u[:, None] * self.B
-        Edot = Edot_meas if (self.sdot_source == "exact" and Edot_meas is not None) else Edot_nom
-        sdot = None
+        if self.sdot_source == "exact" and Edot_meas is not None:
+            Edot = Edot_meas
+        else:
+            Edot = _rows_times(E, self.A) + u[:, None] * self.B          # the nominal Ė
+        sdot = s = None
         if self.sdot_source == "difference":
             s = self._surface(E)
             sdot = (s - self.s_prev) / self.dt if self.s_prev is not None else None
             self.s_prev = s
         elif self.sdot_source == "levant":
-            sdot = self._lev.update(self._surface(E)[:, None])[:, 0]
-        udot, Tdot, sig = self.rates(E, Edot, u, sdot)
+            s = self._surface(E)
+            sdot = self._lev.update(s[:, None])[:, 0]
+        udot, Tdot, sig = self.rates(E, Edot, u, sdot, s)
         self.T = self.T + self.dt * Tdot
         if self.c3 is not None:
             self.I = self.I + self.dt * E[:, : self.c3.size]
@@ -249,13 +253,14 @@ class TwinRotorSMC(Controller):
     def update(self, t: float, meas: dict[str, np.ndarray], ref: np.ndarray) -> np.ndarray:
         Es, Eds = self.errors(meas, ref)
         u = np.empty_like(self.u)
-        sig: dict[str, np.ndarray] = {}
+        parts = []
         for i, (law, E, Ed) in enumerate(zip(self.laws, Es, Eds)):
             u[:, i], s = law.step(E, Ed, self.u[:, i])
-            for k, v in s.items():
-                if k not in sig:
-                    sig[k] = np.full((u.shape[0], 2), np.nan)
-                sig[k][:, i] = v
+            parts.append(s)
+        sig: dict[str, np.ndarray] = {}
+        for k in dict.fromkeys(k for s in parts for k in s):      # a signal one law lacks is NaN there
+            col = sig[k] = np.empty((u.shape[0], 2))
+            col[:, 0], col[:, 1] = parts[0].get(k, np.nan), parts[1].get(k, np.nan)
         self.u = u
         self._sig = sig
         return u.copy()
@@ -282,7 +287,9 @@ class ObserverBasedSMC(Controller):
         self._sig: dict[str, np.ndarray] = {}
 
     def _error(self, z: np.ndarray, ref: np.ndarray) -> np.ndarray:
-        return np.stack([z[:, 0] - ref[0][0], z[:, 1] - ref[1][0]], axis=1)
+        E = np.empty((z.shape[0], 2))
+        E[:, 0], E[:, 1] = z[:, 0] - ref[0][0], z[:, 1] - ref[1][0]
+        return E
 
     def reset(self, t: float, meas: dict[str, np.ndarray], ref: np.ndarray) -> np.ndarray:
         y = meas["q"][:, 0]

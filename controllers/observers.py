@@ -157,13 +157,21 @@ class LevantDifferentiator:
 
     def _step(self, f: np.ndarray, slope: np.ndarray | None) -> None:
         """Advance z over one period from sample f; slope [unit(f)/s] extrapolates f (m > 1)."""
-        dt = self.h / self.substeps
+        m = self.substeps
+        dt = self.h / m
         z0, z1 = self.z0, self.z1
-        for j in range(self.substeps):
-            e = z0 - (f if j == 0 else f + (j * dt) * slope)
+        if m > 1:                       # the extrapolated samples f + j dt slope, all at once
+            fs = f + (np.arange(m) * dt).reshape(-1, *([1] * f.ndim)) * slope
+            fs[0] = f
+        else:
+            fs = f[None]
+        dlam2 = dt * self.lam2          # dt (λ2 s) = s (dt λ2) exactly: s is -1, 0 or 1
+        lam1 = self.lam1
+        for j in range(m):
+            e = z0 - fs[j]
             s = np.sign(e)
-            z0 = z0 + dt * (z1 - self.lam1 * np.sqrt(np.abs(e)) * s)   # (4.86), first line
-            z1 = z1 - dt * (self.lam2 * s)                             # (4.86), second line
+            z0 = z0 + dt * (z1 - lam1 * np.sqrt(np.abs(e)) * s)         # (4.86), first line
+            z1 = z1 - s * dlam2                                        # (4.86), second line
         self.z0, self.z1 = z0, z1
 
 
@@ -279,7 +287,9 @@ class LinearESO:
             raise RuntimeError("LinearESO.update called before reset")
         N = self.z.shape[0]
         y = np.asarray(y, dtype=float).reshape(-1)
-        u = np.broadcast_to(np.asarray(u, dtype=float).reshape(-1), (N,))
+        u = np.asarray(u, dtype=float).reshape(-1)
+        if u.shape != (N,):
+            u = np.broadcast_to(u, (N,))
         if y.shape != (N,):
             raise ValueError(f"measurement shape {y.shape} differs from the batch size {N}")
         cols = [self.z[:, j] for j in range(self.n + 1)] + [u, y]

@@ -45,14 +45,14 @@ Equations (one per line; "not computed" marks the derivation and proof steps of 
 (5.34)  ṡ = ë + c ė: ``sdot`` (s̈ is not formed: it enters through u̇0 only)
 (5.35)  σ = s + β ṡ^{p/q}: ``sigma``
 (5.36)  σ̇ = β(p/q)ṡ^{p/q−1}(s̈ + (q/p)β⁻¹ṡ^{2−p/q}): derivation, not computed
-(5.37)  τ̇ = u̇0 + u̇1: ``taudot``; τ_k = τ_{k−1} + h τ̇_k in ``update``
-(5.38)  u̇0 = M0 d/dt q̈_d + d/dt(C0q̇ + G0) − (q/p)β⁻¹M0ṡ^{2−p/q} − cM0ë − M0(M0⁻¹)˙(…): ``u0dot``
-(5.39)  u̇1 with the known bounds B̄_i: ``u1dot`` with gamma = 0 (B̂ stays at B0)
+(5.37)  τ̇ = u̇0 + u̇1: ``taudot`` (their M0 products formed as one); τ_k = τ_{k−1} + h τ̇_k in ``update``
+(5.38)  u̇0 = M0 d/dt q̈_d + d/dt(C0q̇ + G0) − (q/p)β⁻¹M0ṡ^{2−p/q} − cM0ë − M0(M0⁻¹)˙(…): in ``taudot``
+(5.39)  u̇1 with the known bounds B̄_i: (5.44) with gamma = 0 (B̂ stays at B0)
 (5.40)  B̂̇0 = (1/ν0)(p/q)‖β‖ ‖|ṡ|^{p/q−1}σ‖: ``Bdot[:, 0]`` (``gamma[0]`` = (1/ν0)(p/q))
 (5.41)  B̂̇1 = (1/ν1)(p/q)‖β‖ ‖|ṡ|^{p/q−1}σ‖ ‖q‖: ``Bdot[:, 1]``
 (5.42)  B̂̇2 = (1/ν2)(p/q)‖β‖ ‖|ṡ|^{p/q−1}σ‖ ‖q̇‖²: ``Bdot[:, 2]``
-(5.43)  the dead zone, B̂̇_i = 0 while ‖σ‖ < ε: ``active``
-(5.44)  u̇1 = −K†M0σ − M0(B̂0 + B̂1‖q‖ + B̂2‖q̇‖²) sign σ: ``u1dot``
+(5.43)  the dead zone, B̂̇_i = 0 while ‖σ‖ < ε: ``w`` set to 0 there
+(5.44)  u̇1 = −K†M0σ − M0(B̂0 + B̂1‖q‖ + B̂2‖q̇‖²) sign σ: the ``K * sigma`` and ``rho`` terms of ``taudot``
 
 :class:`FengNTSM` (section 5.4.1), in ``FengNTSM._law``:
 
@@ -68,6 +68,7 @@ import numpy as np
 from mjsmc.controllers.base import Controller, check_odd_ratio, positive_vector, spow
 from mjsmc.controllers.derivatives import AccelerationSource
 from mjsmc.errors import ConfigError
+from mjsmc.rowops import row_dot as _dot
 from mjsmc.rowops import row_norm as _norm
 from mjsmc.rowops import rows_times_2d as _rows
 
@@ -77,6 +78,16 @@ TAU0_MODES = ("equivalent", "gravity", "zero")
 def _mv(A: np.ndarray, x: np.ndarray) -> np.ndarray:
     """Batched matrix-vector product (N, n, n) x (N, n) or (n,) -> (N, n)."""
     return (A @ x[..., None])[..., 0]
+
+
+def _model_terms(nominal, q: np.ndarray, qdot: np.ndarray, qddot: np.ndarray, tau: np.ndarray):
+    """(M0, M0⁻¹(τ − C0q̇ − G0), Ṁ0, d/dt(C0q̇ + G0)): the nominal model's fused ``terms`` where it
+    has one (shared trigonometry), else its separate methods."""
+    terms = getattr(nominal, "terms", None)
+    if terms is not None:
+        return terms(q, qdot, qddot, tau)
+    return (nominal.M(q), nominal.forward_accel(q, qdot, tau), nominal.Mdot(q, qdot),
+            nominal.bias_dot(q, qdot, qddot))
 
 
 class AdaptiveTSM(Controller):
@@ -143,26 +154,27 @@ class AdaptiveTSM(Controller):
               qddot: np.ndarray) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
         """τ̇ (5.37) and B̂̇ (5.43) at one instant, given the held torque τ, the estimates B̂ and
         the acceleration q̈; also the internal signals. Pure: no state is changed."""
-        nom, r = self.nominal, self.r
+        r = self.r
         q, qdot = meas["q"], meas["qdot"]
         e, edot, eddot = q - ref[0], qdot - ref[1], qddot - ref[2]
         s = edot + self.c * e                            # (5.33)
         sdot = eddot + self.c * edot                     # (5.34)
-        sigma = s + self.beta * spow(sdot, r)            # (5.35)
-        M0 = nom.M(q)
-        qddot_nom = nom.forward_accel(q, qdot, tau)      # M0⁻¹(τ - C0 q̇ - G0)
-        # (5.38); -M0 (M0⁻¹)˙ x = Ṁ0 M0⁻¹ x, and c, β⁻¹ act before M0 (they are diagonal)
-        u0dot = (_mv(M0, ref[3]) + nom.bias_dot(q, qdot, qddot)
-                 - _mv(M0, spow(sdot, 2.0 - r) / (r * self.beta) + self.c * eddot)
-                 + _mv(nom.Mdot(q, qdot), qddot_nom))
-        qn, qdn = _norm(q), _norm(qdot)
-        rho = B[:, 0] + B[:, 1] * qn + B[:, 2] * qdn**2
-        u1dot = -_mv(M0, self.K * sigma + rho[:, None] * np.sign(sigma))   # (5.44)
-        taudot = u0dot + u1dot                           # (5.37)
+        abs_sdot, sign_sdot = np.abs(sdot), np.sign(sdot)     # spow(ṡ, a) = sign ṡ |ṡ|^a, shared
+        sigma = s + self.beta * (sign_sdot * abs_sdot ** r)  # (5.35)
+        M0, qddot_nom, M0dot, bias_dot = _model_terms(self.nominal, q, qdot, qddot, tau)
+        qn, qdn2 = _norm(q), _dot(qdot, qdot)
+        rho = B[:, 0] + B[:, 1] * qn + B[:, 2] * qdn2
+        # (5.37) = (5.38) + (5.44): every M0 product of u̇0 and u̇1 as one; -M0 (M0⁻¹)˙ x = Ṁ0 M0⁻¹ x,
+        # and c, β⁻¹ act before M0 (they are diagonal)
+        taudot = (_mv(M0, ref[3] - sign_sdot * abs_sdot ** (2.0 - r) / (r * self.beta) - self.c * eddot
+                      - self.K * sigma - rho[:, None] * np.sign(sigma))
+                  + bias_dot + _mv(M0dot, qddot_nom))
         # adaptation (5.40)-(5.43): ‖β‖ ‖|ṡ|^{p/q-1} σ‖ [1, ‖q‖, ‖q̇‖²], frozen inside the dead zone
-        w = self.beta_norm * _norm(np.abs(sdot) ** (r - 1.0) * sigma)
-        active = _norm(sigma) >= self.epsilon
-        Bdot = self.gamma * (w * active)[:, None] * np.stack([np.ones_like(qn), qn, qdn**2], axis=1)
+        w = self.beta_norm * _norm(abs_sdot ** (r - 1.0) * sigma)
+        w[_norm(sigma) < self.epsilon] = 0.0
+        Bdot = np.empty_like(B)
+        Bdot[:, 0], Bdot[:, 1], Bdot[:, 2] = w, w * qn, w * qdn2
+        Bdot *= self.gamma
         return taudot, Bdot, {"s": s, "sigma": sigma, "s_dot": sdot, "B_hat": B, "tau_dot": taudot}
 
     def update(self, t: float, meas: dict[str, np.ndarray], ref: np.ndarray) -> np.ndarray:

@@ -238,12 +238,15 @@ def simulate(plant, controller, reference: Callable[[float], np.ndarray], cfg: L
         plant.retire(idx)
 
     t0 = 0.0
+    ref_at = getattr(reference, "at", None)           # the reference at every tick, as one array
+    refs = ref_at(period_ns * np.arange(n_ticks + 1) / 1e9) if ref_at is not None else None
     if hasattr(plant, "draw"):                           # display-only work (drawn rotor spin) only when recording
         plant.draw = recorder is not None
     command_shape = (plant.n_batch, plant.nu)           # what reset and update must return
     raw, meas = sense(t0)
     try:
-        u_prev = _checked_command(controller.reset(t0, meas, reference(t0)), command_shape)
+        u_prev = _checked_command(controller.reset(t0, meas, reference(t0) if refs is None else refs[0]),
+                                  command_shape)
     except Exception as exc:
         raise _controller_fault(exc, who, "reset", "t=0 s", None) from None
     n_batch = u_prev.shape[0]
@@ -255,28 +258,39 @@ def simulate(plant, controller, reference: Callable[[float], np.ndarray], cfg: L
         if bad.any():
             diverge(k, t, bad, raw, u, f"non-finite or unbounded control from {who}{where}")
 
+    def check_tick(k: int, t: float, u: np.ndarray | None, raw: dict) -> None:
+        """The tick's one divergence check, state and command together; only if it fails are the
+        members and the reason (the state first) found."""
+        if _all_bounded(raw, u):
+            return
+        diverge(k, t, ~_bounded_members(raw), raw, None, "non-finite or unbounded state")
+        if u is not None:
+            check_command(k, t, u, raw, f" at tick {k}")
+
     check_command(0, t0, u_prev, raw, "'s reset")
     if not alive.all():
         u_prev = np.where(alive[:, None], u_prev, 0.0)
     delay = Delay(cfg.delay_ticks, u_prev) if cfg.delay_ticks else None
     plant.apply(sat(u_prev) if sat is not None else u_prev)
+    q_d = None if refs is None else np.broadcast_to(refs[:, None, 0], (refs.shape[0], *raw[pos_key].shape))
     for k in range(n_ticks + 1):
         t = period_ns * k / 1e9
         raw, meas = sense(t)
-        diverge(k, t, ~_bounded_members(raw), raw, None, "non-finite or unbounded state")
-        ref = reference(t)
+        ref = reference(t) if refs is None else refs[k]
         try:
             u_cmd = _checked_command(controller.update(t, meas, ref), command_shape)
         except Exception as exc:             # the run so far is kept with the error
+            check_tick(k, t, None, raw)      # a diverged state is reported as such
             flush(buf.rows)
             tr = buf.trace(controller.channel_names(), {"wall_s": time.perf_counter() - wall0})
             raise _controller_fault(exc, who, "update", f"tick {k}, t={t:.6g} s", tr) from None
-        check_command(k, t, u_cmd, raw, f" at tick {k}")
+        check_tick(k, t, u_cmd, raw)
         u = delay(u_cmd) if delay is not None else u_cmd
         if sat is not None:
             u = sat(u)
         y = raw[pos_key]
-        row = {"q": y, "q_d": np.broadcast_to(ref[0], y.shape), "e": y - ref[0], "u": u, "u_cmd": u_cmd}
+        row = {"q": y, "q_d": np.broadcast_to(ref[0], y.shape) if q_d is None else q_d[k], "e": y - ref[0],
+               "u": u, "u_cmd": u_cmd}
         if vel_key in raw:
             row["qdot"] = raw[vel_key]
         if "act" in raw:   # actuator states, e.g. the TRMS motor states x5, x6
@@ -350,6 +364,13 @@ def _bounded_rows(v: np.ndarray) -> np.ndarray:
     """(N,) True where every entry of the member's row is finite and below DIVERGENCE_BOUND."""
     a = np.abs(np.asarray(v))
     return np.all((a < DIVERGENCE_BOUND).reshape(a.shape[0], -1), axis=1)
+
+
+def _all_bounded(values: dict[str, np.ndarray], u: np.ndarray | None) -> bool:
+    """Whether every entry of every value (and of ``u``) is finite and below DIVERGENCE_BOUND in
+    magnitude: one reduction over all of them (NaN fails the comparison)."""
+    arrays = [*values.values()] if u is None else [*values.values(), u]
+    return bool(np.abs(np.concatenate(arrays, axis=None)).max(initial=0.0) < DIVERGENCE_BOUND)
 
 
 def _bounded_members(values: dict[str, np.ndarray]) -> np.ndarray:

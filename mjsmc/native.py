@@ -21,7 +21,7 @@ import mujoco
 
 from mjsmc.errors import ConfigError
 
-KINDS = {"trms-yaw": 1, "trms-pitch": 2, "vtol-fm": 3}
+KINDS = {"trms-yaw": 1, "trms-pitch": 2, "vtol-fm": 3, "sinusoids": 4}
 """``actuator_biasprm[0]`` of each native force (see forces.c)."""
 
 
@@ -59,6 +59,22 @@ def _ours(fn) -> bool:
     return fn is not None and _address(fn) == _our_address()
 
 
+def add_sinusoid_forces(spec, joint: str, terms, name: str) -> int:
+    """Append to ``spec`` the native force sum_j a_j sin(w_j t + phi_j) on ``joint`` (kind 4), t
+    the time of each integrator stage: ``terms`` are (a_j [N·m or N], w_j [rad/s], phi_j [rad])
+    triples, three per actuator (named ``name``, ``name_1``, …). Returns the actuators added."""
+    import mujoco
+
+    terms = [tuple(map(float, t)) for t in terms if float(t[0]) != 0.0]
+    for i in range(0, len(terms), 3):
+        chunk = terms[i:i + 3]
+        prm = [float(KINDS["sinusoids"])] + [x for t in chunk for x in t] + [0.0] * (3 * (3 - len(chunk)))
+        spec.add_actuator(name=name if i == 0 else f"{name}_{i // 3}", target=joint,
+                          trntype=mujoco.mjtTrn.mjTRN_JOINT, gainprm=[0.0] * 10,
+                          biastype=mujoco.mjtBias.mjBIAS_USER, biasprm=prm)
+    return (len(terms) + 2) // 3
+
+
 def install() -> None:
     """Install the actuator-bias callback (idempotent); another callback already installed is
     one line, not replaced."""
@@ -71,5 +87,7 @@ def install() -> None:
 
 
 def installed() -> bool:
-    """Whether mjsmc's callback is the one MuJoCo calls now."""
-    return _ours(mujoco.get_mjcb_act_bias())
+    """Whether mjsmc's callback is the one MuJoCo calls now (MuJoCo hands back the object it was
+    given, so the usual answer is one identity test)."""
+    current = mujoco.get_mjcb_act_bias()
+    return current is library().mjsmc_act_bias or _ours(current)

@@ -30,6 +30,8 @@ returns its value at the step's predicted midpoint). A force evaluated at every 
 one instead (:mod:`mjsmc.native`: an actuator with ``biastype="user"``, computed in C)."""
 
 
+_NONE = np.zeros(0, dtype=np.intp)      # no member (unstable_members' usual answer)
+
 BATCH_THREADS = 0
 """Threads of each ``mujoco.batch.Batch`` (0: MuJoCo's choice, up to every core for a large
 batch). Sweep workers set 1, so that K worker processes share K cores without
@@ -53,13 +55,18 @@ class MujocoPlant:
     controls : how many leading actuators the controller commands (default: all). The others
         are the model's native force actuators (``biastype="user"``, :mod:`mjsmc.native`), whose
         force MuJoCo computes by mjsmc's C callback at every integrator stage.
+    native_disturbance : the disturbance the models already apply as native force actuators
+        (e.g. the arm's τ_d, :func:`mjsmc.plants.two_link.build_model`). ``measure`` and
+        ``advance`` given this disturbance (or an equal one) leave it to MuJoCo; a different one
+        is refused, as it would act twice.
     """
 
     output_key = "q"
 
     def __init__(self, models: Sequence[mujoco.MjModel], q0: np.ndarray, qdot0: np.ndarray, substeps: int,
                  act0: np.ndarray | None = None, generalized_force: GeneralizedForce | None = None,
-                 joints: Sequence[str] | None = None, controls: int | None = None) -> None:
+                 joints: Sequence[str] | None = None, controls: int | None = None,
+                 native_disturbance: Disturbance | None = None) -> None:
         if not models:
             raise ValueError("MujocoPlant needs at least one model")
         self.models = list(models)
@@ -90,6 +97,8 @@ class MujocoPlant:
         self._qfrc[:] = 0.0
         self._steps = 0
         self._force = generalized_force
+        self.native_disturbance = native_disturbance
+        self._seen = native_disturbance    # the last disturbance found equal to it
         self._act = self._batch.bind("act") if self.model.na else None
         # outputs are copied out only after calls made once they are bound: bind now
         self._act_dot = self._batch.bind("act_dot") if self.model.na else None
@@ -123,19 +132,31 @@ class MujocoPlant:
     def measure(self, t: float, disturbance: Disturbance | None = None) -> dict[str, np.ndarray]:
         """State at instant ``t``: q, q̇ and the true q̈ under the applied control and the
         disturbance acting at ``t`` (the acceleration a perfect differentiator would report)."""
+        disturbance = self._python_part(disturbance)
         self._qfrc[:] = 0.0 if disturbance is None else disturbance(np.asarray([t]))[0]
         if self._force is not None:
             self._qfrc[:] += self._force(self._qpos, self._qvel, self._act_or_empty(), self._ctrl, 0.0)
         self._batch.forward()
         if self._qidx is None:
-            out = {"q": self._qpos.copy(), "qdot": self._qvel.copy(), "qddot": self._batch.bind("qacc").copy()}
+            out = {"q": self._qpos.copy(), "qdot": self._qvel.copy(), "qddot": self._qacc.copy()}
         else:
             out = {"q": self._qpos[:, self._qidx], "qdot": self._qvel[:, self._vidx],
-                   "qddot": self._batch.bind("qacc")[:, self._vidx]}
+                   "qddot": self._qacc[:, self._vidx]}
         if self._act is not None:   # actuator states and their derivatives (N, na)
             out["act"] = self._act.copy()
             out["act_dot"] = self._act_dot.copy()
         return out
+
+    def _python_part(self, disturbance: Disturbance | None) -> Disturbance | None:
+        """The part of ``disturbance`` left to Python: None where the models apply it natively."""
+        if disturbance is None or self.native_disturbance is None:
+            return disturbance
+        if disturbance is not self._seen:
+            if disturbance != self.native_disturbance:
+                raise ValueError("the plant's models already apply their disturbance natively; a different "
+                                 "one would act twice")
+            self._seen = disturbance
+        return None
 
     def _act_or_empty(self) -> np.ndarray:
         return self._act if self._act is not None else np.zeros((self.n_batch, 0))
@@ -150,6 +171,7 @@ class MujocoPlant:
         ``generalized_force``, if any, evaluated at each substep's start)."""
         if self.native:
             _check_native()
+        disturbance = self._python_part(disturbance)
         if self._force is not None:
             forces = None if disturbance is None else disturbance(t0 + (np.arange(self.substeps) + 0.5) * self.physics_dt)
             act = self._act_or_empty()
@@ -172,7 +194,8 @@ class MujocoPlant:
         """Members MuJoCo reset after an instability (its clock restarted), as indices;
         retired members are not reported again."""
         expected = self._steps * self.physics_dt
-        return np.flatnonzero((np.abs(self._time - expected) > 0.5 * self.physics_dt) & ~self._retired)
+        off = np.abs(self._time - expected) > 0.5 * self.physics_dt
+        return np.flatnonzero(off & ~self._retired) if off.any() else _NONE
 
     def retire(self, members: np.ndarray) -> None:
         """Take diverged members out of the run: back to their initial state with zero command,

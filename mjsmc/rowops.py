@@ -11,20 +11,24 @@ from __future__ import annotations
 
 import numpy as np
 
+_sum = np.add.reduce
+"""``np.sum`` without its Python wrapper (the same reduction, so the same bits; these run several
+times per control tick on tiny arrays)."""
+
 
 def rows_times(X: np.ndarray, M: np.ndarray) -> np.ndarray:
     """Row-wise X @ Mᵀ: (N, k), (j, k) -> (N, j) (each row x -> M x)."""
-    return np.sum(X[:, None, :] * M[None, :, :], axis=-1)
+    return _sum(X[:, None, :] * M[None, :, :], -1)
 
 
 def rows_times_2d(X: np.ndarray, M: np.ndarray) -> np.ndarray:
     """:func:`rows_times` that also takes a single row (k,) as a batch of one."""
-    return np.sum(np.atleast_2d(X)[:, None, :] * M[None, :, :], axis=-1)
+    return _sum(np.atleast_2d(X)[:, None, :] * M[None, :, :], -1)
 
 
 def row_dot(X: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Row-wise X @ v: (N, k), (k,) or (N, k) -> (N,)."""
-    return np.sum(X * v, axis=-1)
+    return _sum(X * v, -1)
 
 
 def row_norm(X: np.ndarray) -> np.ndarray:
@@ -36,4 +40,4 @@ def member_times(M: np.ndarray, X: np.ndarray) -> np.ndarray:
     """Row-wise M x for a shared M (a, b) or one M per member (N, a, b): -> (N, a)."""
     if M.ndim == 2:
         return rows_times(X, M)
-    return np.sum(M * X[:, None, :], axis=-1)
+    return _sum(M * X[:, None, :], -1)

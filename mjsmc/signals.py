@@ -33,14 +33,20 @@ class ExpSumReference:
     rates: tuple[float, ...]
 
     def __call__(self, t: float, order: int = 3) -> np.ndarray:
+        return self.at(np.array([t], dtype=float), order)[0]
+
+    def at(self, times: np.ndarray, order: int = 3) -> np.ndarray:
+        """The reference at every time of ``times`` (K,): shape (K, order + 1, n)."""
         a = np.asarray(self.offset, dtype=float)
         b = np.asarray(self.coeffs, dtype=float)
         lam = np.asarray(self.rates, dtype=float)
-        ex = np.exp(-lam * t)
-        out = np.empty((order + 1, a.size))
+        ex = np.exp(-lam * np.asarray(times, dtype=float)[:, None])           # (K, J)
+        out = np.zeros((ex.shape[0], order + 1, a.size))
         for i in range(order + 1):
-            out[i] = b @ ((-lam) ** i * ex)
-        out[0] += a
+            term = (-lam) ** i * ex
+            for j in range(lam.size):                  # elementwise, in order: the same bits at any K
+                out[:, i] += term[:, j, None] * b[:, j]
+        out[:, 0] += a
         return out
 
 
@@ -51,8 +57,12 @@ class ConstantReference:
     value: tuple[float, ...]
 
     def __call__(self, t: float, order: int = 3) -> np.ndarray:
-        out = np.zeros((order + 1, len(self.value)))
-        out[0] = self.value
+        return self.at(np.array([t], dtype=float), order)[0]
+
+    def at(self, times: np.ndarray, order: int = 3) -> np.ndarray:
+        """The reference at every time of ``times`` (K,): shape (K, order + 1, n)."""
+        out = np.zeros((len(times), order + 1, len(self.value)))
+        out[:, 0] = self.value
         return out
 
 
@@ -95,19 +105,23 @@ class PeriodicReference:
     offset: tuple[float, ...]
 
     def __call__(self, t: float, order: int = 3) -> np.ndarray:
-        n = len(self.kind)
-        out = np.zeros((order + 1, n))
+        return self.at(np.array([t], dtype=float), order)[0]
+
+    def at(self, times: np.ndarray, order: int = 3) -> np.ndarray:
+        """The reference at every time of ``times`` (K,): shape (K, order + 1, n)."""
+        t = np.asarray(times, dtype=float)
+        out = np.zeros((t.size, order + 1, len(self.kind)))
         w = 2 * np.pi * self.frequency
         for i, kind in enumerate(self.kind):
             a, ph = self.amplitude[i], self.phase[i]
             if kind == "step":
-                out[0, i] = a
+                out[:, 0, i] = a
             elif kind == "sine":
                 for d in range(order + 1):
-                    out[d, i] = a * w**d * np.sin(w * t + ph + d * np.pi / 2)
+                    out[:, d, i] = a * w**d * np.sin(w * t + ph + d * np.pi / 2)
             else:
-                out[0, i] = a if np.sin(w * t + ph) >= 0 else -a
-            out[0, i] += self.offset[i]
+                out[:, 0, i] = np.where(np.sin(w * t + ph) >= 0, a, -a)
+            out[:, 0, i] += self.offset[i]
         return out
 
 

@@ -36,7 +36,10 @@
   No friction, no joint damping, no joint limits, no contacts.
 
   mjsmc.plants.two_link.build_model edits masses, lengths, armature, gravity, timestep
-  and integrator through MjSpec; keep the element names below in sync with it.
+  and integrator through MjSpec; keep the element names below in sync with it. It also
+  appends the disturbance tau_d(t) of section 5.4.2 [N*m] as force actuators tau_d1, tau_d2
+  after tau1, tau2 (biastype="user", computed in C by mjsmc/native/forces.c kind 4 at every
+  RK4 stage's time), so the controller commands only the first two actuators.
 -->
 <mujoco model="two_link_arm">
   <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>

@@ -7,8 +7,13 @@ MuJoCo plant, the engine floor: ``mujoco.mj_step(m, d, nstep=N)`` of the same co
 else. The cases are interleaved round by round, so machine load falls on all of them alike;
 the minimum and median over the rounds are reported, and the ratio run / floor of the minimums.
 
+With ``--batch 8,64``: closed-loop batch throughput, the two-link ATSM run of N members (plant.m2
+over 1.2-1.8 kg, ``mjsmc.run_batch``, one thread) against open-loop ``mujoco.rollout.rollout`` of
+the same N compiled models and physics steps (zero control, one thread): the ratio is
+closed-loop runs/s over open-loop runs/s, also interleaved round by round.
+
 Run:  cd /work/main && python scripts/bench_cases.py [--cases two-link,trms-step,vtol,...]
-      [--rounds 3] [--json out.json]
+      [--rounds 3] [--batch 8,64] [--json out.json]
 """
 
 from __future__ import annotations
@@ -21,7 +26,7 @@ from pathlib import Path
 
 import mujoco
 import mjsmc
-from benchlib import header, machine_info, write_json
+from benchlib import SCENARIO, case, header, m2_members, machine_info, open_rollout, write_json
 from mjsmc.scenarios import get_scenario
 
 DEFAULT = ("two-link", "trms-step", "vtol", "vtol-aircraft", "pendulum")
@@ -59,9 +64,16 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", default=",".join(DEFAULT))
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--batch", default="", help="batch sizes N for the closed/open-loop throughput, e.g. 8,64")
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args(argv)
     cases = [c for c in args.cases.split(",") if c]
+    try:
+        sizes = [int(x) for x in args.batch.split(",") if x]
+    except ValueError:
+        ap.error(f"--batch takes batch sizes like 8,64, got {args.batch!r}")
+    if any(n < 1 for n in sizes):
+        ap.error(f"--batch sizes must be >= 1, got {args.batch!r}")
     for c in cases:
         get_scenario(c)                               # a bad name fails before any timing
     res = {"machine": machine_info(), "rounds": args.rounds, "cases": {}}
@@ -92,8 +104,33 @@ def main(argv: list[str] | None = None) -> int:
         floor = f"{min(s['floor_cpu']):12.3f}" if s["floor_cpu"] else f"{'—':>12}"
         print(f"{c:<16} {n:>13} {min(s['run_cpu']):10.3f}/{statistics.median(s['run_cpu']):<10.3f} "
               f"{min(s['run_wall']):11.3f} {floor} {'' if ratio is None else f'{ratio:20.1f}'}")
+    if sizes:
+        res["batch"] = batch_throughput(sizes, args.rounds)
     write_json(args.json, res)
     return 0
+
+
+def batch_throughput(sizes: list[int], rounds: int) -> dict:
+    """Closed-loop ``run_batch`` of N two-link members against open-loop rollout of their models,
+    both on one thread; prints and returns min CPU times and the throughput ratio per N."""
+    from mjsmc import plant as plant_mod
+
+    plant_mod.BATCH_THREADS = 1                        # one core each, as a sweep worker runs it
+    out = {}
+    print(f"\n{'N':>4} {'closed CPU s':>13} {'open CPU s':>11} {'closed/open throughput':>23}")
+    for n in sizes:
+        members = m2_members(n)
+        setup = case(members)                          # the models a run builds
+        nstep = setup.loop.n_ticks * setup.plant.substeps
+        mjsmc.run_batch(SCENARIO, members=members)     # warm-up
+        closed, opened = [], []
+        for _ in range(max(1, rounds)):
+            closed.append(timed(lambda: mjsmc.run_batch(SCENARIO, members=members))[0])
+            opened.append(timed(lambda: open_rollout(setup, nstep, 1))[0])
+        ratio = min(opened) / min(closed)
+        out[n] = {"closed_cpu": closed, "open_cpu": opened, "ratio_min_cpu": ratio, "physics_steps": nstep}
+        print(f"{n:>4} {min(closed):13.3f} {min(opened):11.3f} {ratio:23.2f}", flush=True)
+    return out
 
 
 if __name__ == "__main__":

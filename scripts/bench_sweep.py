@@ -70,8 +70,8 @@ import mujoco.rollout
 import numpy as np
 
 from benchlib import (CONTROLLER, M2_RANGE, SCENARIO, Load, batch_steps, busy_flag, case, engine_batch, header,
-                      initial_state, linfit, m2_members, m2_values, machine_info, measure, steps_per_run, summary,
-                      write_json)
+                      initial_state, linfit, m2_members, m2_values, machine_info, measure, open_rollout, steps_per_run,
+                      summary, write_json)
 
 TARGET = 0.75
 
@@ -230,36 +230,6 @@ def _child_main(args: list[str]) -> int:
 
 
 # ------------------------------------------------------------------ open loop
-
-def open_rollout(setup, nstep: int, nthread: int, chunk: int = 2000) -> None:
-    """``mujoco.rollout.rollout`` of the case's models from its initial state, zero control,
-    ``nstep`` steps in chunks (each chunk starts from the last state of the previous one)."""
-    plant = setup.plant
-    models = plant.models
-    m0 = models[0]
-    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
-    nstate = mujoco.mj_stateSize(m0, spec)
-    d = mujoco.MjData(m0)
-    x0 = np.empty((plant.n_batch, nstate))
-    q0, qd0 = initial_state(setup)
-    for i in range(plant.n_batch):
-        d.qpos[:] = q0[i]
-        d.qvel[:] = qd0[i]
-        mujoco.mj_getState(m0, d, x0[i], spec)
-    datas = [mujoco.MjData(m0) for _ in range(nthread)]
-    chunk = min(chunk, nstep)
-    state = np.empty((plant.n_batch, chunk, nstate))
-    ctrl = np.zeros((plant.n_batch, chunk, m0.nu))
-    init = x0
-    done = 0
-    while done < nstep:
-        k = min(chunk, nstep - done)
-        st = state if k == chunk else np.empty((plant.n_batch, k, nstate))
-        c = ctrl if k == chunk else ctrl[:, :k]
-        mujoco.rollout.rollout(models, datas, init, c, state=st, persistent_pool=nthread > 1)
-        init = st[:, -1].copy()
-        done += k
-
 
 def open_batch_pattern(setup, ticks: int, substeps: int, nthread: int) -> np.ndarray:
     """The plant's call pattern without a controller: per tick one forward() (measure) and

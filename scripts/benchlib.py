@@ -31,6 +31,7 @@ from typing import Any
 
 import mujoco
 import mujoco.batch
+import mujoco.rollout
 import numpy as np
 import scipy
 
@@ -220,6 +221,38 @@ def initial_state(setup: Setup) -> tuple[np.ndarray, np.ndarray]:
     """(N, nq) q and (N, nv) q̇ at t = 0 of the case's members."""
     return (np.array([d["initial"]["q"] for d in setup.data], dtype=float),
             np.array([d["initial"]["qdot"] for d in setup.data], dtype=float))
+
+
+# ------------------------------------------------------------------ open loop
+
+def open_rollout(setup, nstep: int, nthread: int, chunk: int = 2000) -> None:
+    """``mujoco.rollout.rollout`` of the case's models from its initial state, zero control,
+    ``nstep`` steps in chunks (each chunk starts from the last state of the previous one)."""
+    plant = setup.plant
+    models = plant.models
+    m0 = models[0]
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    nstate = mujoco.mj_stateSize(m0, spec)
+    d = mujoco.MjData(m0)
+    x0 = np.empty((plant.n_batch, nstate))
+    q0, qd0 = initial_state(setup)
+    for i in range(plant.n_batch):
+        d.qpos[:] = q0[i]
+        d.qvel[:] = qd0[i]
+        mujoco.mj_getState(m0, d, x0[i], spec)
+    datas = [mujoco.MjData(m0) for _ in range(nthread)]
+    chunk = min(chunk, nstep)
+    state = np.empty((plant.n_batch, chunk, nstate))
+    ctrl = np.zeros((plant.n_batch, chunk, m0.nu))
+    init = x0
+    done = 0
+    while done < nstep:
+        k = min(chunk, nstep - done)
+        st = state if k == chunk else np.empty((plant.n_batch, k, nstate))
+        c = ctrl if k == chunk else ctrl[:, :k]
+        mujoco.rollout.rollout(models, datas, init, c, state=st, persistent_pool=nthread > 1)
+        init = st[:, -1].copy()
+        done += k
 
 
 # ------------------------------------------------------------------ engine floor

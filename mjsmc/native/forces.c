@@ -18,6 +18,11 @@
  *   3  VTOL matched uncertainty (4.141) as a torque on the actuator's own joint:
  *        Q = gain sin(omega theta),  gain = fm_amplitude x (torque per volt of the input)
  *      biasprm = [3, gain, omega]
+ *   4  a sum of sinusoids in time on the actuator's joint (the arm's disturbance τ_d, section 5.4.2):
+ *        Q = a_1 sin(w_1 t + phi_1) + a_2 sin(w_2 t + phi_2) + a_3 sin(w_3 t + phi_3),
+ *        t = d->time, the time of the integrator stage being evaluated
+ *      biasprm = [4, a_1, w_1, phi_1, a_2, w_2, phi_2, a_3, w_3, phi_3] (an unused term has a = 0;
+ *      more terms on one joint take more actuators)
  *   x5, x6 are the activations of the filter actuators u_h, u_v (4.27); the inputs u_h, u_v are
  *   their ctrl, clamped to ctrlrange when ctrllimited, as MuJoCo clamps them for the filters.
  *   w_m, w_t, F_v, F_h are the (4.28) fits, coefficients below (mjsmc/plants/trms.py).
@@ -32,6 +37,7 @@
 #define KIND_TRMS_YAW 1
 #define KIND_TRMS_PITCH 2
 #define KIND_VTOL_FM 3
+#define KIND_SINUSOIDS 4
 
 /* (4.28), highest power first (as _pair_coeffs in trms.py) */
 static const mjtNum OMEGA_M[] = {90.99, 599.73, -129.26, -1283.64, 63.45, 1283.41, 0.0};
@@ -91,6 +97,14 @@ static mjtNum trms_pitch(const mjModel* m, const mjData* d, int id, const mjtNum
   return p[1] * p[2] * fv + p[3] / p[4] * (u_h - x5) * dwt - p[5] * x3 * x3 * s22;
 }
 
+static mjtNum sinusoids(const mjData* d, const mjtNum* p) {
+  mjtNum q = 0.0;
+  for (int j = 0; j < 3; j++) {
+    if (p[1 + 3 * j] != 0.0) q += p[1 + 3 * j] * sin(p[2 + 3 * j] * d->time + p[3 + 3 * j]);
+  }
+  return q;
+}
+
 mjtNum mjsmc_act_bias(const mjModel* m, const mjData* d, int id) {
   const mjtNum* p = m->actuator_biasprm + id * mjNBIAS;
   switch ((int)p[0]) {
@@ -100,6 +114,8 @@ mjtNum mjsmc_act_bias(const mjModel* m, const mjData* d, int id) {
       return trms_pitch(m, d, id, p);
     case KIND_VTOL_FM:
       return p[1] * sin(p[2] * d->qpos[qadr(m, id)]);
+    case KIND_SINUSOIDS:
+      return sinusoids(d, p);
     default:
       return 0.0;
   }

@@ -18,7 +18,8 @@ also what MuJoCo's ``qfrc_bias`` reports; this module implements the derived for
 
 Equations (one per line)
 ------------------------
-(5.27)  M(q)q̈ + C(q, q̇)q̇ + G(q) = τ + τ_d: the MuJoCo arm (:func:`build_model`)
+(5.27)  M(q)q̈ + C(q, q̇)q̇ + G(q) = τ + τ_d: the MuJoCo arm (:func:`build_model`); τ_d(t) is native
+        (force actuators computed in C at every RK4 stage, :func:`mjsmc.native.add_sinusoid_forces`)
 (5.47)  M(q), C(q, q̇)q̇, G(q): ``TwoLinkDynamics.M``, ``coriolis``, ``gravity`` (the MJCF matches)
 """
 
@@ -29,8 +30,9 @@ from dataclasses import dataclass, fields
 import mujoco
 import numpy as np
 
-from mjsmc import paths
+from mjsmc import native, paths
 from mjsmc.plants.validation import check_value, integrator_enum
+from mjsmc.signals import SinusoidDisturbance
 
 MODEL_FILE = "two_link_arm.xml"
 
@@ -83,18 +85,28 @@ NOMINAL = TwoLinkParams(m1=0.4, m2=1.2)
 # --------------------------------------------------------------------------- MuJoCo model
 
 
-def build_model(params: TwoLinkParams, timestep: float, integrator: str = "RK4") -> mujoco.MjModel:
+def build_model(params: TwoLinkParams, timestep: float, integrator: str = "RK4",
+                disturbance: SinusoidDisturbance | None = None) -> mujoco.MjModel:
     """Compile ``models/two_link_arm.xml`` with ``params`` applied through MjSpec.
 
     Edits the point masses, link lengths (link2 position, mass locations, tip site and
     visual geoms), armature J1/J2, gravity, ``timestep`` [s] and ``integrator``
     ("Euler", "RK4", "implicit", "implicitfast"; case-insensitive), then compiles.
+    A ``disturbance`` τ_d(t) (section 5.4.2) is compiled in as native force actuators after
+    tau1, tau2 (``tau_d1``, ``tau_d2``: :func:`mjsmc.native.add_sinusoid_forces`), so MuJoCo
+    evaluates it at every integrator stage.
     Raises ConfigError for invalid parameters, timestep or integrator name.
     """
     params.validate("plant")
     check_value("timestep", timestep, "positive")
     spec = mujoco.MjSpec.from_file(str(paths.model_path(MODEL_FILE)))
     _apply_params(spec, params)
+    if disturbance is not None:
+        amp, omega, phase = (np.asarray(x, dtype=float) for x in (disturbance.amplitude, disturbance.omega,
+                                                                    disturbance.phase))
+        for i, joint in enumerate(("q1", "q2")):
+            native.add_sinusoid_forces(spec, joint, zip(disturbance.scale * amp[i], omega[i], phase[i]),
+                                       f"tau_d{i + 1}")
     spec.option.timestep = float(timestep)
     spec.option.integrator = int(integrator_enum(integrator))
     return spec.compile()
@@ -197,6 +209,37 @@ class TwoLinkDynamics:
         dg12 = -self._g2 * np.sin(q[:, 0] + q[:, 1]) * (w1 + w2)
         dg1 = -self._g1 * np.sin(q[:, 0]) * w1 + dg12
         return _pair(dc1 + dg1, dc2 + dg12)
+
+    def terms(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
+              tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(M(q), M(q)⁻¹(τ − C q̇ − G), Ṁ, d/dt(C q̇ + G)) at one state, the trigonometry shared:
+        each equal bit for bit to :meth:`M`, :meth:`forward_accel`, :meth:`Mdot`, :meth:`bias_dot`
+        (a controller's per-tick model terms in a few array operations)."""
+        q1, q2 = q[:, 0], q[:, 1]
+        w1, w2, a1, a2 = qd[:, 0], qd[:, 1], qdd[:, 0], qdd[:, 1]
+        s2, c2 = np.sin(q2), np.cos(q2)
+        hs, hc = self._h * s2, self._h * c2
+        q12 = q1 + q2
+        g12 = self._g2 * np.cos(q12)
+        m11, m12, m22 = self._a + 2.0 * hc, self._b + hc, self._b + self.params.J2
+        M = np.empty((q.shape[0], 2, 2))
+        M[:, 0, 0], M[:, 0, 1], M[:, 1, 0], M[:, 1, 1] = m11, m12, m12, m22
+        det = m11 * m22 - m12 * m12
+        r1 = tau[:, 0] - (-hs * (w2 * w2 + 2.0 * w1 * w2) + (self._g1 * np.cos(q1) + g12))
+        r2 = tau[:, 1] - (hs * w1 * w1 + g12)
+        acc = np.empty_like(q)
+        acc[:, 0] = (m22 / det) * r1 + (-m12 / det) * r2
+        acc[:, 1] = (-m12 / det) * r1 + (m11 / det) * r2
+        d = -hs * w2
+        Mdot = np.empty_like(M)
+        Mdot[:, 0, 0], Mdot[:, 0, 1], Mdot[:, 1, 0], Mdot[:, 1, 1] = 2.0 * d, d, d, 0.0
+        dc1 = -hc * w2 * (w2 * w2 + 2.0 * w1 * w2) - 2.0 * hs * (w2 * a2 + a1 * w2 + w1 * a2)
+        dc2 = hc * w2 * w1 * w1 + 2.0 * hs * w1 * a1
+        dg12 = -self._g2 * np.sin(q12) * (w1 + w2)
+        bdot = np.empty_like(q)
+        bdot[:, 0] = dc1 + (-self._g1 * np.sin(q1) * w1 + dg12)
+        bdot[:, 1] = dc2 + dg12
+        return M, acc, Mdot, bdot
 
     def forward_accel(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """Joint acceleration M(q)^-1 (tau - C qd - G) [rad/s^2], shape (N, 2)."""

@@ -295,7 +295,7 @@ class VTOLPlant(DisplaySpinPlant):
     def measure(self, t, disturbance=None):
         out = super().measure(t, disturbance)
         out["act"] = self.motor_current()
-        out["act_dot"] = out["act_dot"] / self._R if self.variant == "vtol-physical" else np.zeros_like(out["act"])
+        out["act_dot"] = out["act_dot"] / self._R if self.variant == "vtol-physical" else np.zeros((self.n_batch, 1))
         return out
 
 

@@ -4,8 +4,9 @@ A scenario is data (a plain nested dict: ``plant``, ``nominal``, ``initial``, ``
 ``disturbance``, ``loop``, ``metrics``, ``controllers``) plus three factories, in dm_control's
 shape (one MJCF or plant function, one short module, a registry):
 
-- ``plant(members, loop)`` builds the *actual* plant; each member is ``{"plant": ..., "initial": ...}``
-  and nothing else, so a plant never sees a controller's settings;
+- ``plant(members, loop)`` builds the *actual* plant; each member is ``{"plant": ..., "initial": ...,
+  "disturbance": ...}`` and nothing else, so a plant never sees a controller's settings (a plant
+  may compile the disturbance into its model as a native force, as the arm's does);
 - ``controller(name, gains, nominal, loop)`` builds the controller from its gains and the
   *nominal* model only: its signature cannot receive ``plant.*``, which is what makes a mismatch
   experiment honest;
@@ -208,7 +209,8 @@ class Scenario:
         d0 = datas[0]
         loop = LoopConfig.from_data(d0["loop"])
         metrics = MetricSpec.from_data(d0["metrics"])
-        plant = self.plant([{"plant": d["plant"], "initial": d["initial"]} for d in datas], loop)
+        plant = self.plant([{"plant": d["plant"], "initial": d["initial"], "disturbance": d["disturbance"]}
+                            for d in datas], loop)
         ctrl = make(d0, loop)
         signals = self.signals({"reference": d0["reference"], "disturbance": d0["disturbance"]})
         exact = d0["sensors"]["exact_derivative"]

@@ -53,10 +53,13 @@ CONTROLLERS = {"atsm": AdaptiveTSM, "feng": FengNTSM, "defoort": DefoortManipula
 
 
 def plant(members: list[dict], loop: LoopConfig) -> MujocoPlant:
-    """One MuJoCo arm per member, Table 5.1 parameters from ``plant.*``."""
+    """One MuJoCo arm per member, Table 5.1 parameters from ``plant.*``; the disturbance τ_d
+    compiled into each model as native forces (evaluated at every RK4 stage)."""
+    tau_d = sinusoid_disturbance(members[0]["disturbance"])
     models = [two_link.build_model(two_link.TwoLinkParams(**m["plant"]).validate("plant"), loop.physics_dt,
-                                   loop.integrator) for m in members]
-    return MujocoPlant(models, initial_states(members, "q", 2), initial_states(members, "qdot", 2), loop.substeps)
+                                   loop.integrator, tau_d) for m in members]
+    return MujocoPlant(models, initial_states(members, "q", 2), initial_states(members, "qdot", 2), loop.substeps,
+                       controls=2, native_disturbance=tau_d)
 
 
 def nominal_model(nominal: dict) -> two_link.TwoLinkDynamics:
