@@ -21,7 +21,8 @@ import mujoco
 
 from mjsmc.errors import ConfigError
 
-KINDS = {"trms-yaw": 1, "trms-pitch": 2, "vtol-fm": 3, "sinusoids": 4}
+KINDS = {"trms-yaw": 1, "trms-pitch": 2, "vtol-fm": 3, "sinusoids": 4, "trms-thrust": 5,
+         "trms-rotor-motor": 6, "pendulum-delta": 7}
 """``actuator_biasprm[0]`` of each native force (see forces.c)."""
 
 

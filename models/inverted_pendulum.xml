@@ -10,8 +10,10 @@
 
   which is what this cart-pole gives for the pole angle: the cart (m_c) on a frictionless
   slider, the uniform pole (m, half-length l) on a frictionless hinge, the force u on the cart.
-  Delta = 7 sin(10 x1) + cos x2 is injected by mjsmc.plants.inverted_pendulum as a generalised
-  force that changes x2' by exactly Delta and leaves the cart force free.
+  Delta = 7 sin(10 x1) + cos x2 is the force actuator "delta" on the pole, computed in C at
+  every RK4 stage (mjsmc/native/forces.c kind 7; biasprm filled by
+  mjsmc.plants.inverted_pendulum.build_model): the torque that changes x2' by exactly Delta and
+  leaves the cart force free.
 
   Units: SI - m, kg, kg*m^2, rad, N (u), s, m/s^2.
 
@@ -27,6 +29,7 @@
       4/3 m l^2 about the hinge as (3.27) has it; 1e-9 about its own axis.
     g = 9.8 m/s^2 (Table 3.1). timestep 1e-4 s RK4 (a default; the scenario sets it).
     actuator "force": motor on the slider, gear 1, unlimited (the thesis states no bound).
+    actuator "delta": zero gain, biastype user: the perturbation above (not commanded).
     Visual geoms only (contype=0 conaffinity=0, inertiafromgeom="false"); no contact, no
     joint limits, no damping (the model has none).
 -->
@@ -51,5 +54,6 @@
   </worldbody>
   <actuator>
     <motor name="force" joint="cart" gear="1"/>
+    <general name="delta" joint="pole" gainprm="0" biastype="user" biasprm="7 1.1 1 0.05 0.0333333 7 10"/>
   </actuator>
 </mujoco>

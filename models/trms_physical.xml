@@ -25,7 +25,8 @@
       inertia below are reduced by the rotors' so that the total mass (1 kg), mass moments
       (0.0099, 0.0168) kg*m and pivot inertia diag(D, E, E) equal those of models/trms.xml.
     yaw/pitch joints, armatures, damping, actuators: as models/trms.xml.
-  Stepped on its own (without TRMSForce) the rotors coast: the unpowered rig.
+  The thrusts and motor torques are native force actuators q_yaw, q_pitch, q_main, q_tail
+  (computed in C at every RK4 stage); the controller commands only u_h, u_v.
 
   mjsmc.plants.trms.build_model edits these values through MjSpec; keep names in sync.
 -->
@@ -84,5 +85,13 @@
              ctrllimited="true" ctrlrange="-0.653 0.699"/>
     <general name="u_v" joint="pitch" dyntype="filter" dynprm="1.432" gainprm="0" biastype="none"
              ctrllimited="true" ctrlrange="-1.219 1.222"/>
+    <!-- the explicit forces, in C (mjsmc/native/forces.c kinds 5, 6): the thrusts l S_f F(w_r) on yaw
+         (times cos x2) and pitch from the rotor joint speeds, and the motor torques that hold each
+         rotor speed at w(x) of (4.28); zero gain, the force is the bias; biasprm = [kind,
+         parameters..., joint / actuator ids], filled by build_model -->
+    <general name="q_yaw" joint="yaw" gainprm="0" biastype="user" biasprm="5 0.25 8.43318e-4 1 3 1"/>
+    <general name="q_pitch" joint="pitch" gainprm="0" biastype="user" biasprm="5 0.236 8.43318e-4 0 2 -1"/>
+    <general name="q_main" joint="main_spin" gainprm="0" biastype="user" biasprm="6 1.6543e-5 1.432 0.01 0 1"/>
+    <general name="q_tail" joint="tail_spin" gainprm="0" biastype="user" biasprm="6 2.65e-5 0.3842 0.01 1 0"/>
   </actuator>
 </mujoco>

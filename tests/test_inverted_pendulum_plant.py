@@ -6,12 +6,14 @@ The reference is this file's own transcription of (3.27), independent of the pla
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import mujoco
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from mjsmc import native
 from mjsmc.errors import ConfigError
 from mjsmc.plants import inverted_pendulum as ip
 
@@ -32,8 +34,7 @@ def mujoco_acc(params, x1, x2, u, cart_v=0.0):
     d.qpos[:] = [0.3, x1]
     d.qvel[:] = [cart_v, x2]
     d.ctrl[0] = u
-    force = ip._Perturbation([params])
-    d.qfrc_applied[:] = force(d.qpos[None, :], d.qvel[None, :], None, None, 0.0)[0] if params.delta_scale else 0.0
+    native.install()                    # Δ is the native actuator "delta"
     mujoco.mj_forward(model, d)
     return d.qacc[1]
 
@@ -54,21 +55,23 @@ def test_other_table_values_enter_as_3_27_says():
                                    ref_acc(x1, x2, u, False, m_c=2.0, m=0.3, l=0.7, g=9.81), rtol=1e-9)
 
 
-def test_plant_trajectory_converges_to_3_27_at_first_order_in_the_step():
+def test_plant_trajectory_converges_to_3_27_at_fourth_order_in_the_step():
     """The loop's plant against solve_ivp of (3.27) with Delta, 0.5 s from x = [0.1, 0] under
-    u = 1 N. RK4 is 4th order, but Delta is a generalised force held over each physics step
-    (evaluated at its start), a first-order hold: halving the step must halve the error."""
-    sol = solve_ivp(lambda t, x: [x[1], ref_acc(x[0], x[1], 1.0)], (0, 0.5), [0.1, 0.0], rtol=1e-12, atol=1e-13)
+    u = 1 N. Delta is native (evaluated at every RK4 stage), so the plant is RK4 on the whole of
+    (3.27): halving the step must divide the error by about 16 (before, Delta was held over each
+    step from its start: first order, 2x)."""
+    sol = solve_ivp(lambda t, x: [x[1], ref_acc(x[0], x[1], 1.0)], (0, 0.5), [0.1, 0.0], method="DOP853",
+                    rtol=1e-13, atol=1e-14)
     errs = []
-    for h in (1e-4, 5e-5, 2.5e-5):
+    for h in (1e-3, 5e-4, ip.TIMESTEP):
         plant = ip.make_plant(ip.ACTUAL, (0.1, 0.0), substeps=int(round(0.005 / h)), timestep=h)
         plant.apply(np.array([[1.0]]))
         for k in range(100):
             plant.advance(0.005 * k, None)
         got = plant.measure(0.5)
         errs.append(abs(got["q"][0, 0] - sol.y[0, -1]))
-    assert 1.8 < errs[0] / errs[1] < 2.2 and 1.8 < errs[1] / errs[2] < 2.2, errs
-    assert errs[0] < 1e-3 * abs(sol.y[0, -1])      # and small at the default step
+    assert 3.5 < math.log2(errs[0] / errs[1]) < 4.5, errs
+    assert errs[2] < 1e-12                          # and at the default step
 
 
 def test_pendulum_rhs_is_the_standard_form():

@@ -23,9 +23,25 @@
  *        t = d->time, the time of the integrator stage being evaluated
  *      biasprm = [4, a_1, w_1, phi_1, a_2, w_2, phi_2, a_3, w_3, phi_3] (an unused term has a = 0;
  *      more terms on one joint take more actuators)
+ *   5  trms-physical thrust on the actuator's joint (the beam's yaw or pitch), from a rotor joint's speed:
+ *        Q = l S_f F(w_r) [cos x2],  F = F_v (fit 0) or F_h (fit 1) of (4.28)
+ *      biasprm = [5, l, S_f, fit, id(rotor spin joint), id(pitch joint) or -1 (no cos x2)]
+ *   6  trms-physical motor torque on the actuator's own rotor spin joint, holding its speed w_r at
+ *      w(x) of (4.28):  Q = j (w'(x) (u - x) / T + (w(x) - w_r) / T_track),
+ *        w = w_m (fit 0, x = x6, u = u_v) or w_t (fit 1, x = x5, u = u_h)
+ *      biasprm = [6, j, T, T_track, fit, id(the motor's filter actuator)]
+ *   7  the inverted pendulum's perturbation Delta of (3.27), as the torque on the actuator's own pole
+ *      joint that adds exactly Delta to x2' (the cart force free):
+ *        Q = scale (a sin(w x1) + cos x2) det M / (m_c + m),  det M = (m_c + m) j_p - (m l cos x1)^2
+ *      biasprm = [7, m_c + m, scale, m l, j_p = 4/3 m l^2, a = 7, w = 10]
  *   x5, x6 are the activations of the filter actuators u_h, u_v (4.27); the inputs u_h, u_v are
  *   their ctrl, clamped to ctrlrange when ctrllimited, as MuJoCo clamps them for the filters.
  *   w_m, w_t, F_v, F_h are the (4.28) fits, coefficients below (mjsmc/plants/trms.py).
+ *
+ * Layout rule: biasprm[1] is a parameter that is never 0. MuJoCo's compiler reads an actuator with
+ * gainprm[0] == -biasprm[1] (here 0 == 0) and biasprm[2] > 0 as a position actuator's dampratio and
+ * rewrites biasprm[2] (to -0 for a zero gain). Kind 3's biasprm[1] is 0 only when f_m is off (then
+ * the rewritten omega multiplies a zero amplitude).
  *
  * Built by setup.py against the installed MuJoCo's headers; mjsmc/native.py checks at load that
  * mjsmc_mujoco_version() equals mujoco.mj_version() (struct layouts change between versions).
@@ -38,6 +54,9 @@
 #define KIND_TRMS_PITCH 2
 #define KIND_VTOL_FM 3
 #define KIND_SINUSOIDS 4
+#define KIND_TRMS_THRUST 5
+#define KIND_TRMS_ROTOR_MOTOR 6
+#define KIND_PENDULUM_DELTA 7
 
 /* (4.28), highest power first (as _pair_coeffs in trms.py) */
 static const mjtNum OMEGA_M[] = {90.99, 599.73, -129.26, -1283.64, 63.45, 1283.41, 0.0};
@@ -97,6 +116,29 @@ static mjtNum trms_pitch(const mjModel* m, const mjData* d, int id, const mjtNum
   return p[1] * p[2] * fv + p[3] / p[4] * (u_h - x5) * dwt - p[5] * x3 * x3 * s22;
 }
 
+static mjtNum trms_thrust(const mjModel* m, const mjData* d, const mjtNum* p) {
+  int rotor = (int)p[4], pitch = (int)p[5];
+  mjtNum w = d->qvel[m->jnt_dofadr[rotor]];
+  mjtNum f = (int)p[3] == 0 ? horner(F_V, 6, w, NULL) : horner(F_H, 6, w, NULL);
+  mjtNum q = p[1] * p[2] * f;
+  return pitch < 0 ? q : q * cos(d->qpos[m->jnt_qposadr[pitch]]);
+}
+
+static mjtNum trms_rotor_motor(const mjModel* m, const mjData* d, int id, const mjtNum* p) {
+  int filter = (int)p[5];
+  mjtNum x = state(d, m, filter), u = input(m, d, filter), dw;
+  mjtNum w = (int)p[4] == 0 ? horner(OMEGA_M, 7, x, &dw) : horner(OMEGA_T, 6, x, &dw);
+  mjtNum wr = d->qvel[vadr(m, id)];
+  return p[1] * (dw * ((u - x) / p[2]) + (w - wr) / p[3]);
+}
+
+static mjtNum pendulum_delta(const mjModel* m, const mjData* d, int id, const mjtNum* p) {
+  mjtNum x1 = d->qpos[qadr(m, id)], x2 = d->qvel[vadr(m, id)];
+  mjtNum mlc = p[3] * cos(x1);
+  mjtNum det = p[1] * p[4] - mlc * mlc;
+  return p[2] * (p[5] * sin(p[6] * x1) + cos(x2)) * det / p[1];
+}
+
 static mjtNum sinusoids(const mjData* d, const mjtNum* p) {
   mjtNum q = 0.0;
   for (int j = 0; j < 3; j++) {
@@ -116,6 +158,12 @@ mjtNum mjsmc_act_bias(const mjModel* m, const mjData* d, int id) {
       return p[1] * sin(p[2] * d->qpos[qadr(m, id)]);
     case KIND_SINUSOIDS:
       return sinusoids(d, p);
+    case KIND_TRMS_THRUST:
+      return trms_thrust(m, d, p);
+    case KIND_TRMS_ROTOR_MOTOR:
+      return trms_rotor_motor(m, d, id, p);
+    case KIND_PENDULUM_DELTA:
+      return pendulum_delta(m, d, id, p);
     default:
       return 0.0;
   }

@@ -11,12 +11,13 @@ away from the force direction) obeys the standard form of (3.27):
 (:func:`pendulum_rhs` transcribes it). The perturbation Delta = 7 sin(10 x1) + cos x2 enters as
 stated, added to x2': the plant applies the generalised force f = [0, Delta / (M^-1)_pp]
 (zero on the cart, M the cart-pole's mass matrix), which changes the pole's acceleration by
-exactly Delta. The cart's position and speed are simulated but not part of (3.27).
+exactly Delta. It is native: the force actuator ``delta``, computed in C at every RK4 stage
+(``mjsmc/native/forces.c`` kind 7). The cart's position and speed are simulated but not part of (3.27).
 
 Equations (one per line)
 ------------------------
 (3.27)  ẋ1 = x2, ẋ2 = f(x) + g(x)u + Δ, y = x1: :func:`pendulum_rhs`, :func:`drift_and_gain`,
-        Δ :func:`perturbation`; the MuJoCo cart-pole (:func:`build_model`, ``_Perturbation``)
+        Δ :func:`perturbation`; the MuJoCo cart-pole (:func:`build_model`, Δ native: forces.c kind 7)
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from dataclasses import dataclass, fields
 import mujoco
 import numpy as np
 
-from mjsmc import paths
+from mjsmc import native, paths
 from mjsmc.plant import MujocoPlant
 from mjsmc.plants.validation import check_value, integrator_enum
 
@@ -59,9 +60,13 @@ class PendulumParams:
 ACTUAL = PendulumParams()
 
 
+DELTA_AMPLITUDE, DELTA_OMEGA = 7.0, 10.0
+"""Δ = 7 sin(10 x1) + cos x2 of (3.27): the amplitude [rad/s²] and the factor of x1 [1/rad]."""
+
+
 def perturbation(x1, x2):
     """Delta of (3.27): 7 sin(10 x1) + cos x2 [rad/s^2]."""
-    return 7.0 * np.sin(10.0 * x1) + np.cos(x2)
+    return DELTA_AMPLITUDE * np.sin(DELTA_OMEGA * x1) + np.cos(x2)
 
 
 def drift_and_gain(x, p: PendulumParams = ACTUAL):
@@ -98,25 +103,10 @@ def build_model(params: PendulumParams = ACTUAL, timestep: float = TIMESTEP, int
     spec.option.gravity = [0.0, 0.0, -p.g]
     spec.option.timestep = float(timestep)
     spec.option.integrator = int(integrator_enum(integrator))
+    # Δ of (3.27) as the native torque [0, Δ / (M^-1)_pp] on the pole (forces.c kind 7)
+    spec.actuator("delta").biasprm[:7] = [native.KINDS["pendulum-delta"], p.m_c + p.m, p.delta_scale, p.m * p.l,
+                                          4.0 / 3.0 * p.m * p.l ** 2, DELTA_AMPLITUDE, DELTA_OMEGA]
     return spec.compile()
-
-
-class _Perturbation:
-    """Generalised force [0, Delta / (M^-1)_pp] per member: adds Delta to the pole's x2'."""
-
-    def __init__(self, params: Sequence[PendulumParams]) -> None:
-        self.mt = np.array([p.m_c + p.m for p in params])
-        self.ml = np.array([p.m * p.l for p in params])
-        self.jp = np.array([4.0 / 3.0 * p.m * p.l ** 2 for p in params])
-        self.scale = np.array([p.delta_scale for p in params])
-
-    def __call__(self, qpos, qvel, act, ctrl, physics_dt) -> np.ndarray:
-        x1, x2 = qpos[:, 1], qvel[:, 1]
-        # M = [[m_c + m, -m l cos x1], [-m l cos x1, 4/3 m l^2]] (hinge about -y); (M^-1)_pp = M_cc / det M
-        det = self.mt * self.jp - (self.ml * np.cos(x1)) ** 2
-        f = np.zeros_like(qpos)
-        f[:, 1] = self.scale * perturbation(x1, x2) * det / self.mt
-        return f
 
 
 def make_plant(params: PendulumParams | Sequence[PendulumParams] = ACTUAL, x0=(0.0, 0.0), substeps: int = 50,
@@ -131,8 +121,7 @@ def make_plant(params: PendulumParams | Sequence[PendulumParams] = ACTUAL, x0=(0
     x0 = np.broadcast_to(x0, (n, 2))
     q0 = np.stack([np.zeros(n), x0[:, 0]], axis=1)
     v0 = np.stack([np.zeros(n), x0[:, 1]], axis=1)
-    force = _Perturbation(plist) if any(p.delta_scale != 0 for p in plist) else None
-    return MujocoPlant(models, q0, v0, substeps, generalized_force=force, joints=("pole",))
+    return MujocoPlant(models, q0, v0, substeps, joints=("pole",), controls=1)
 
 
 def linear_gain(p: PendulumParams = ACTUAL) -> float:

@@ -40,13 +40,15 @@ These forces are **native**: two zero-gain actuators ``q_yaw``, ``q_pitch`` with
 :mod:`mjsmc.native`) at every RK4 stage, inside ``mujoco.batch`` too, with the parameters in
 ``actuator_biasprm``. The plant is RK4 applied to exactly (4.26): fourth order, 4.1e-12 rad over
 10 s at the 1 ms TIMESTEP against solve_ivp (tests/test_trms_plant.py), and one engine call per
-control tick. (Before, a Python :class:`TRMSForce` held their Simpson average over each step:
-second order, 2.9e-7 rad; :class:`TRMSForce` now serves the physical variant only.)
+control tick. (Before, a Python ``TRMSForce`` held their Simpson average over each step:
+second order, 2.9e-7 rad.)
 
 Variant ``"trms-physical"`` (``models/trms_physical.xml``) adds spinning rotor bodies (hinges
 along the rotor axes with inertias j_mr, j_tr, speed-controlled to w_m(x6), w_t(x5) by an
 explicit motor torque) so that the gyroscopic and reaction couplings come from the rigid-body
-physics; its thrusts are F_v, F_h of the measured rotor speeds.
+physics; its thrusts are F_v, F_h of the measured rotor speeds. Its thrusts and motor torques
+are native too (forces.c kinds 5, 6: actuators ``q_yaw``, ``q_pitch``, ``q_main``, ``q_tail``),
+so it is RK4 throughout (before: a Python force at the step's predicted midpoint, second order).
 
 Equations (one per line)
 ------------------------
@@ -461,12 +463,19 @@ def build_model(params: TRMSParams = ACTUAL, timestep: float = TIMESTEP, integra
             d = np.full(3, j / 2)
             d[axis] = j
             body.inertia = d
+    ids = {name: i for i, name in enumerate(a.name for a in spec.actuators)}
     if not physical:   # the native torques of (4.26): forces.c kinds 1 (yaw) and 2 (pitch)
-        ids = {name: i for i, name in enumerate(a.name for a in spec.actuators)}
         spec.actuator("q_yaw").biasprm[:8] = [native.KINDS["trms-yaw"], p.l_t, p.S_f, p.j_mr, p.T_mr,
                                               ids["u_h"], ids["u_v"], ids["q_pitch"]]
         spec.actuator("q_pitch").biasprm[:9] = [native.KINDS["trms-pitch"], p.l_m, p.S_f, p.j_tr, p.T_tr,
                                                 p.c_cf - 0.5 * (p.E - p.D), ids["u_h"], ids["u_v"], ids["q_yaw"]]
+    else:              # thrusts (kind 5) and rotor motor torques (kind 6), from the rotor joint speeds
+        jid = {j.name: i for i, j in enumerate(spec.joints)}
+        thrust, motor = native.KINDS["trms-thrust"], native.KINDS["trms-rotor-motor"]
+        spec.actuator("q_yaw").biasprm[:6] = [thrust, p.l_t, p.S_f, 1, jid["tail_spin"], jid["pitch"]]
+        spec.actuator("q_pitch").biasprm[:6] = [thrust, p.l_m, p.S_f, 0, jid["main_spin"], -1]
+        spec.actuator("q_main").biasprm[:6] = [motor, p.j_mr, p.T_mr, ROTOR_TRACKING_TIME, 0, ids["u_v"]]
+        spec.actuator("q_tail").biasprm[:6] = [motor, p.j_tr, p.T_tr, ROTOR_TRACKING_TIME, 1, ids["u_h"]]
     spec.body("main_rotor_mount").pos = [p.l_m, 0.0, 0.0]
     spec.body("tail_rotor_mount").pos = [-p.l_t, 0.0, 0.0]
     spec.geom("beam_tube").fromto = [-p.l_t, 0.0, 0.0, p.l_m, 0.0, 0.0]
@@ -476,7 +485,7 @@ def build_model(params: TRMSParams = ACTUAL, timestep: float = TIMESTEP, integra
     return spec.compile()
 
 
-# --------------------------------------------------------------------------- forces for MujocoPlant
+# --------------------------------------------------------------------------- plants
 
 
 def _warn_outside(u: np.ndarray, lo: np.ndarray, hi: np.ndarray, stacklevel: int) -> bool:
@@ -493,69 +502,9 @@ def _warn_outside(u: np.ndarray, lo: np.ndarray, hi: np.ndarray, stacklevel: int
     return True
 
 
-class TRMSForce:
-    """The :data:`mjsmc.plant.GeneralizedForce` of the ``trms-physical`` variant (the printed
-    ``trms`` has its forces native): thrusts F_v(w_m), F_h(w_t) of the rotor joint speeds, and
-    motor torques j (w'(x) x' + (w(x) - w_r) / ROTOR_TRACKING_TIME) on the rotor joints, at the
-    step's predicted midpoint (second order).
-
-    ``params`` are the members' (one TRMSParams or a sequence, one per member). The inputs
-    used in the motor torques are clamped as MuJoCo clamps them for the motor states when the
-    model's actuators are ctrl-limited; when they are not (saturation off), the first input
-    outside U_H_RANGE / U_V_RANGE raises one RuntimeWarning per TRMSForce (that is, per plant).
-    """
-
-    def __init__(self, model: mujoco.MjModel, params: TRMSParams | Sequence[TRMSParams] = ACTUAL) -> None:
-        self.params = params if isinstance(params, TRMSParams) else stack(params)
-        self.limited = bool(np.all(model.actuator_ctrllimited))
-        rng = np.array([U_H_RANGE, U_V_RANGE])
-        self._lo, self._hi = (model.actuator_ctrlrange[:, 0].copy(), model.actuator_ctrlrange[:, 1].copy()) \
-            if self.limited else (rng[:, 0], rng[:, 1])
-        self.nv = int(model.nv)
-        self.warned = False
-
-    def _inputs(self, ctrl: np.ndarray) -> np.ndarray:
-        if self.limited:
-            return np.clip(ctrl, self._lo, self._hi)
-        if not self.warned:
-            self.warned = _warn_outside(ctrl, self._lo, self._hi, stacklevel=3)
-        return ctrl
-
-    def __call__(self, qpos: np.ndarray, qvel: np.ndarray, act: np.ndarray, ctrl: np.ndarray, physics_dt: float) -> np.ndarray:
-        u = self._inputs(np.asarray(ctrl, dtype=float))
-        x = np.concatenate([qpos[:, :2], qvel[:, :2], act], axis=1)
-        p = self.params
-        # trms-physical: qpos/qvel = [yaw, pitch, main rotor, tail rotor]
-        wr = qvel[:, 2:4].copy()
-        xdot = np.empty((x.shape[0], 2))
-        xdot[:, 0], xdot[:, 1] = (u[:, 0] - x[:, 4]) / p.T_tr, (u[:, 1] - x[:, 5]) / p.T_mr
-        x5, x6 = x[:, 4], x[:, 5]
-        if physics_dt > 0.0:   # predicted midpoint: beam and motor states by (4.26), rotor speeds by
-            # j d/dt(w_m - x3 cos x2) = tau_m and j d/dt(w_t - x4) = tau_t (the spin joints
-            # are relative to the beam; the main rotor spins about beam -z, the tail about +y)
-            xd = trms_rhs(0.0, x, u, p)
-            s2, c2 = np.sin(x[:, 1]), np.cos(x[:, 1])
-            dm = (domega_m(x6) * xdot[:, 1] + (omega_m(x6) - wr[:, 0]) / ROTOR_TRACKING_TIME
-                  + xd[:, 2] * c2 - x[:, 2] * x[:, 3] * s2)
-            dtt = domega_t(x5) * xdot[:, 0] + (omega_t(x5) - wr[:, 1]) / ROTOR_TRACKING_TIME + xd[:, 3]
-            wr[:, 0] += 0.5 * physics_dt * dm
-            wr[:, 1] += 0.5 * physics_dt * dtt
-            x = x + (0.5 * physics_dt) * xd
-            x5, x6 = x[:, 4], x[:, 5]
-            xdot[:, 0], xdot[:, 1] = (u[:, 0] - x5) / p.T_tr, (u[:, 1] - x6) / p.T_mr
-        out = np.zeros((x.shape[0], self.nv))
-        out[:, 0] = p.l_t * p.S_f * F_h(wr[:, 1]) * np.cos(x[:, 1])
-        out[:, 1] = p.l_m * p.S_f * F_v(wr[:, 0])
-        out[:, 2] = p.j_mr * (domega_m(x6) * xdot[:, 1] + (omega_m(x6) - wr[:, 0]) / ROTOR_TRACKING_TIME)
-        out[:, 3] = p.j_tr * (domega_t(x5) * xdot[:, 0] + (omega_t(x5) - wr[:, 1]) / ROTOR_TRACKING_TIME)
-        return out
-
-
-class TRMSPlant(DisplaySpinPlant):
-    """The ``trms`` variant with its rotors spun for display at ω_m(x6), ω_t(x5): the printed
-    model has no rotor joints."""
-
-    ROTORS = (("main_rotor", np.array([0.0, 0.0, -1.0])), ("tail_rotor", np.array([0.0, 1.0, 0.0])))
+class _WarnsOutsideRange:
+    """``apply`` of a TRMS plant: with saturation off, the first command outside the range where
+    the (4.28) fits are monotone warns once per plant (MuJoCo clamps it when saturation is on)."""
 
     _RANGE = np.array([U_H_RANGE, U_V_RANGE])
 
@@ -565,16 +514,27 @@ class TRMSPlant(DisplaySpinPlant):
         self.warned = bool(np.all(self.model.actuator_ctrllimited[:2]))
 
     def apply(self, u: np.ndarray) -> None:
-        """The commands [u_h, u_v] [V]; with saturation off, the first one outside the range where
-        the (4.28) fits are monotone warns once per plant (MuJoCo clamps them when it is on)."""
+        """The commands [u_h, u_v] [V]."""
         if not self.warned:
             self.warned = _warn_outside(u, self._RANGE[:, 0], self._RANGE[:, 1], stacklevel=2)
         super().apply(u)
+
+
+class TRMSPlant(_WarnsOutsideRange, DisplaySpinPlant):
+    """The ``trms`` variant with its rotors spun for display at ω_m(x6), ω_t(x5): the printed
+    model has no rotor joints."""
+
+    ROTORS = (("main_rotor", np.array([0.0, 0.0, -1.0])), ("tail_rotor", np.array([0.0, 1.0, 0.0])))
 
     def rotor_speeds(self) -> np.ndarray:
         """[ω_m(x6), ω_t(x5)] (N, 2) [rad/s] of the current motor states."""
         act = self._act
         return np.stack([omega_m(act[:, 1]), omega_t(act[:, 0])], axis=1)
+
+
+class TRMSPhysicalPlant(_WarnsOutsideRange, MujocoPlant):
+    """The ``trms-physical`` variant: rotor bodies on spin joints; its thrusts and rotor motor
+    torques are native (forces.c kinds 5, 6, evaluated at every RK4 stage)."""
 
 
 def make_plant(params: TRMSParams | Sequence[TRMSParams] = ACTUAL, x0=(0.0, -0.5, 0.0, 0.0, 0.0, 0.0),
@@ -588,17 +548,15 @@ def make_plant(params: TRMSParams | Sequence[TRMSParams] = ACTUAL, x0=(0.0, -0.5
     x0 = np.atleast_2d(np.asarray(x0, dtype=float))
     if isinstance(params, TRMSParams):   # one plant for every initial state
         model = build_model(params, timestep, integrator, variant, saturation)
-        models, force_params = [model] * x0.shape[0], params
+        models = [model] * x0.shape[0]
     else:
-        force_params = list(params)
-        models = [build_model(p, timestep, integrator, variant, saturation) for p in force_params]
+        models = [build_model(p, timestep, integrator, variant, saturation) for p in params]
     n = len(models)
     x0 = np.broadcast_to(x0, (n, 6))
     q0, v0 = x0[:, 0:2], x0[:, 2:4]
     if variant == "trms-physical":
         q0 = np.concatenate([q0, np.zeros((n, 2))], axis=1)
         v0 = np.concatenate([v0, omega_m(x0[:, 5:6]), omega_t(x0[:, 4:5])], axis=1)
-    if variant == "trms":      # the explicit torques are native (forces.c), evaluated at every RK4 stage
-        return TRMSPlant(models, q0, v0, substeps, act0=x0[:, 4:6], joints=("yaw", "pitch"), controls=2)
-    force = TRMSForce(models[0], force_params)
-    return MujocoPlant(models, q0, v0, substeps, act0=x0[:, 4:6], generalized_force=force, joints=("yaw", "pitch"))
+    # every explicit force is native (forces.c), evaluated at every RK4 stage
+    cls = TRMSPlant if variant == "trms" else TRMSPhysicalPlant
+    return cls(models, q0, v0, substeps, act0=x0[:, 4:6], joints=("yaw", "pitch"), controls=2)
