@@ -36,11 +36,13 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--rrd", default=None, help="write a Rerun recording here")
     r.add_argument("--json", action="store_true", help="print one JSON object")
     rp = sub.add_parser("reproduce", help="reproduce a thesis table beside the thesis's numbers")
-    rp.add_argument("table")
+    rp.add_argument("table", help="a table (mjsmc list), or all: every table, each distinct run once, in parallel")
     rp.add_argument("--rrd-dir", default=None, help="write one recording per controller into this folder")
     rp.add_argument("--plots", default=None, metavar="DIR",
                     help="also write the table's thesis figures here, fig-<number>.png (needs mjsmc[plots])")
     rp.add_argument("--json", action="store_true")
+    rp.add_argument("--jobs", default=None, metavar="N",
+                    help="reproduce all: processes (default: every core; 1: in this process)")
     cp = sub.add_parser("compare", help="the same case run with each controller, side by side")
     cp.add_argument("scenario", help="a scenario, or an experiment file FILE.toml")
     cp.add_argument("--controller", default=None, help="NAME,NAME[,...] (default: every controller of the scenario)")
@@ -177,8 +179,12 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_reproduce(args) -> int:
-    from mjsmc.reproduce import format_table, reproduce
+    from mjsmc.reproduce import TABLES, format_table, reproduce
 
+    if args.table == "all":
+        return _cmd_reproduce_all(args)
+    if args.jobs is not None and args.table in TABLES:      # an unknown table: reproduce says so
+        raise ConfigError("--jobs applies to reproduce all only")
     rows = reproduce(args.table, rrd_dir=args.rrd_dir, plots_dir=args.plots)
     paths = []
     if args.plots is not None:
@@ -191,6 +197,36 @@ def _cmd_reproduce(args) -> int:
         print(format_table(args.table, rows))
         for path in paths:
             print(f"wrote {path}")
+    return 0
+
+
+def _cmd_reproduce_all(args) -> int:
+    """``reproduce all``: a progress line per table on stderr as it is done, then every table on
+    stdout in chapter order as ``reproduce TABLE`` prints it (``--json``: one object {table: rows})."""
+    from mjsmc.reproduce import format_table, reproduce_all
+
+    jobs = args.jobs
+    if jobs is not None:
+        try:
+            jobs = int(jobs, 10)
+        except ValueError:
+            raise ConfigError(f"--jobs must be a positive integer, got {args.jobs!r}") from None
+    try:
+        tables = reproduce_all(jobs=jobs, rrd_dir=args.rrd_dir, plots_dir=args.plots,
+                               progress=lambda line: print(line, file=sys.stderr, flush=True))
+    except KeyboardInterrupt:
+        print("mjsmc: reproduce all interrupted", file=sys.stderr)
+        return 130
+    if args.json:
+        print(json.dumps(tables))
+        return 0
+    from mjsmc.figures import figure_paths
+
+    blocks = []
+    for key, rows in tables.items():
+        paths = figure_paths(key, args.plots) if args.plots is not None else []
+        blocks.append("\n".join([format_table(key, rows), *(f"wrote {p}" for p in paths)]))
+    print("\n\n".join(blocks))
     return 0
 
 

@@ -443,12 +443,15 @@ def make_figures(key: str, results: Mapping[Run, object], out_dir: str | Path) -
     if missing:
         raise ConfigError(f"figures of table {key!r} need runs not given: "
                           + ", ".join(f"{s} / {c}" for s, c in missing))
+    return [draw_figure(spec, results, out_dir) for spec in specs]
+
+
+def draw_figure(spec: FigureSpec, results: Mapping[Run, object], out_dir: str | Path) -> Path:
+    """Write one figure as ``out_dir/fig-<number>.png`` from ``results`` (which hold its runs); the path.
+    :func:`make_figures` checks the runs first; ``reproduce all`` draws a figure several tables share once."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for spec in specs:
-        path = out / spec.filename
-        _draw(spec, results, path)
-        paths.append(path)
-    return paths
+    path = out / spec.filename
+    _draw(spec, results, path)
+    return path
 

@@ -7,6 +7,8 @@ are printed as "quoted", with no number of ours beside them.
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -14,7 +16,9 @@ import numpy as np
 
 from mjsmc import metrics as mx
 from mjsmc.api import RunResult, run
-from mjsmc.errors import ConfigError
+from mjsmc.errors import ConfigError, ControllerError, DivergenceError
+
+Run = tuple[str, str]
 
 
 @dataclass(frozen=True)
@@ -194,34 +198,31 @@ def table_keys() -> list[str]:
     return sorted(TABLES, key=order)
 
 
-def reproduce(key: str, rrd_dir: str | Path | None = None, overrides: dict | None = None,
-              plots_dir: str | Path | None = None) -> list[dict]:
-    """Run every case of table ``key``; rows of {scenario, controller, channel, metric, ours, thesis}.
-
-    Quoted reference values come as rows with ``ours = None`` and ``quoted = True``. With
-    ``plots_dir``, the table's thesis figures are written there as ``fig-<number>.png``
-    (:mod:`mjsmc.figures`); runs only the figures need are run too, and give no rows."""
+def _table(key: str) -> TableSpec:
     spec = TABLES.get(key)
     if spec is None:
         raise ConfigError(f"unknown table {key!r}; reproducible: {', '.join(table_keys())}")
-    results: dict[tuple[str, str], RunResult] = {}
-    extra: tuple[tuple[str, str], ...] = ()
-    if plots_dir is not None:
-        from mjsmc import figures
+    return spec
 
-        figures.check_plotting(key)          # before any run: matplotlib installed, figures registered
-        extra = figures.extra_runs(key, spec.runs)
+
+def table_runs(key: str, plots: bool = False) -> tuple[Run, ...]:
+    """The (scenario, controller) runs ``reproduce(key)`` makes, in its order: the table's, then
+    (``plots``) those only its figures need."""
+    spec = _table(key)
+    if not plots:
+        return spec.runs
+    from mjsmc import figures
+
+    return (*spec.runs, *figures.extra_runs(key, spec.runs))
+
+
+def table_rows(key: str, results: Mapping[Run, RunResult]) -> list[dict]:
+    """The rows of table ``key`` from its runs' results ((scenario, controller) -> RunResult; runs
+    the table does not make are ignored): what :func:`reproduce` returns."""
+    spec = _table(key)
     rows = []
-    for scenario, ctrl in (*spec.runs, *extra):
-        rrd = None
-        if rrd_dir is not None:
-            Path(rrd_dir).mkdir(parents=True, exist_ok=True)
-            rrd = Path(rrd_dir) / f"{scenario}-{ctrl}.rrd"
-        res = run(scenario, ctrl, overrides=overrides, rrd=rrd)
-        if plots_dir is not None:
-            results[(scenario, ctrl)] = res
-        if (scenario, ctrl) in extra:        # drawn only
-            continue
+    for scenario, ctrl in spec.runs:
+        res = results[(scenario, ctrl)]
         values = dict(res.metrics)
         if "rise_time" in spec.metrics or "overshoot_pct" in spec.metrics:
             values.update(mx.transient_indices(res.trace, res.data["metrics"].get("band", 0.02)))
@@ -250,6 +251,37 @@ def reproduce(key: str, rrd_dir: str | Path | None = None, overrides: dict | Non
     for (scenario, label, ch, m), v in spec.quoted.items():
         rows.append({"scenario": scenario, "controller": None, "label": label, "channel": ch, "metric": m,
                      "ours": None, "thesis": v, "rel_diff": None, "quoted": True})
+    return rows
+
+
+def rrd_path(rrd_dir: str | Path, run_: Run) -> Path:
+    """Where the recording of ``run_`` goes: ``rrd_dir/<scenario>-<controller>.rrd``."""
+    return Path(rrd_dir) / f"{run_[0]}-{run_[1]}.rrd"
+
+
+def _run_case(run_: Run, overrides: dict | None, rrd_dir: str | Path | None) -> RunResult:
+    rrd = None
+    if rrd_dir is not None:
+        Path(rrd_dir).mkdir(parents=True, exist_ok=True)
+        rrd = rrd_path(rrd_dir, run_)
+    return run(run_[0], run_[1], overrides=overrides, rrd=rrd)
+
+
+def reproduce(key: str, rrd_dir: str | Path | None = None, overrides: dict | None = None,
+              plots_dir: str | Path | None = None) -> list[dict]:
+    """Run every case of table ``key``; rows of {scenario, controller, channel, metric, ours, thesis}.
+
+    Quoted reference values come as rows with ``ours = None`` and ``quoted = True``. With
+    ``plots_dir``, the table's thesis figures are written there as ``fig-<number>.png``
+    (:mod:`mjsmc.figures`); runs only the figures need are run too, and give no rows.
+    :func:`reproduce_all` makes several tables' runs once each, on a process pool."""
+    _table(key)
+    if plots_dir is not None:
+        from mjsmc import figures
+
+        figures.check_plotting(key)          # before any run: matplotlib installed, figures registered
+    results = {r: _run_case(r, overrides, rrd_dir) for r in table_runs(key, plots_dir is not None)}
+    rows = table_rows(key, results)
     if plots_dir is not None:
         figures.make_figures(key, results, plots_dir)
     return rows
@@ -269,3 +301,194 @@ def format_table(key: str, rows: list[dict]) -> str:
         diff = "" if r["rel_diff"] is None else f"{100 * r['rel_diff']:.0f}%"
         lines.append(f"{r['scenario']:<{cw}}{r['label']:<{lw}}{r['channel']:<9}{r['metric']:<{mw}}{ours:>10}{thesis:>10}{diff:>8}")
     return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------- every table at once
+
+@dataclass(frozen=True)
+class Plan:
+    """The runs of several tables (``reproduce all``), each distinct run made once.
+
+    ``keys``: the tables, in chapter order; ``needs``: each table's runs, as :func:`reproduce`
+    makes them (with ``plots``, the figure-only runs too); ``runs``: the distinct runs, in order
+    of first need; ``cost``: each run's estimated CPU cost (:func:`run_cost`); ``figures``: each
+    table's figures (with ``plots``; a figure several tables share is drawn once).
+    """
+
+    keys: tuple[str, ...]
+    needs: dict[str, tuple[Run, ...]]
+    runs: tuple[Run, ...]
+    cost: dict[Run, float]
+    figures: dict[str, tuple] = field(default_factory=dict)
+
+    @property
+    def total(self) -> int:
+        """Runs the tables would make one by one (a run two tables share counted twice)."""
+        return sum(len(v) for v in self.needs.values())
+
+    def shared(self, key: str) -> int:
+        """How many runs of table ``key`` another table of the plan needs too."""
+        return sum(any(r in self.needs[k] for k in self.keys if k != key) for r in self.needs[key])
+
+
+def run_cost(run_: Run, overrides: dict | None = None) -> float:
+    """A cheap estimate of a run's CPU time, in arbitrary units: control ticks × (10 + physics
+    substeps). Measured on the reproduce runs, one control tick (controller, loop, metrics)
+    costs about as much as ten MuJoCo physics steps; a state-space plant counts one substep."""
+    from mjsmc.scenarios import get_scenario
+
+    loop = get_scenario(run_[0]).data_for(run_[1], overrides)["loop"]
+    try:
+        return float(loop["duration"]) * float(loop["control_rate"]) * (10 + int(loop.get("substeps") or 1))
+    except (TypeError, ValueError):      # a bad loop value: the run itself reports it
+        return 0.0
+
+
+def plan_all(keys: Sequence[str] | None = None, plots: bool = False, overrides: dict | None = None) -> Plan:
+    """The plan of ``reproduce all`` (``keys``: a subset of the tables; default every table): each
+    table's runs and the distinct ones. Unknown keys and overrides raise ConfigError here."""
+    wanted = table_keys() if keys is None else [_table(k).key for k in keys]
+    ordered = tuple(k for k in table_keys() if k in wanted)           # chapter order, each once
+    needs = {k: table_runs(k, plots) for k in ordered}
+    runs = tuple(dict.fromkeys(r for k in ordered for r in needs[k]))
+    cost = {r: run_cost(r, overrides) for r in runs}
+    figs = {}
+    if plots:
+        from mjsmc import figures
+
+        figs = {k: figures.figures_for(k) for k in ordered}
+    return Plan(ordered, needs, runs, cost, figs)
+
+
+def check_jobs(jobs: int | None) -> int:
+    """The process count of ``reproduce all`` (None: every core); ConfigError unless a positive integer."""
+    if jobs is None:
+        from mjsmc.sweep.execute import default_workers
+
+        return default_workers()
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise ConfigError(f"--jobs must be a positive integer, got {jobs!r}")
+    return jobs
+
+
+def reproduce_all(keys: Sequence[str] | None = None, *, jobs: int | None = None, rrd_dir: str | Path | None = None,
+                  overrides: dict | None = None, plots_dir: str | Path | None = None,
+                  progress: Callable[[str], None] | None = None) -> dict[str, list[dict]]:
+    """Every table (or ``keys``), each distinct run made once: {table: rows} in chapter order, each
+    rows list equal to :func:`reproduce`'s for that table.
+
+    ``jobs`` processes (default: every core) run the distinct runs, longest first (``jobs=1``: in
+    this process, in chapter order); a run is deterministic, so the rows do not depend on ``jobs``.
+    ``progress(line)`` is called as each table is done: its runs made and (``plots_dir``) its
+    figures written. ``rrd_dir`` gets one recording per distinct run, named as :func:`reproduce`
+    names them. Bad input raises ConfigError before any run."""
+    jobs = check_jobs(jobs)
+    plan = plan_all(keys, plots_dir is not None, overrides)
+    if plots_dir is not None:
+        from mjsmc import figures
+
+        for k in plan.keys:
+            figures.check_plotting(k)
+    book = _Book(plan, plots_dir, progress)
+    if jobs == 1 or len(plan.runs) <= 1:
+        for r in plan.runs:
+            book.run_done(r, _run_case(r, overrides, rrd_dir))
+    else:
+        _pool(plan, min(jobs, len(plan.runs)), overrides, rrd_dir, book)
+    return {k: book.rows[k] for k in plan.keys}
+
+
+class _Book:
+    """reproduce_all's bookkeeping in the calling process: results as they arrive; a table's rows
+    (and figures) as soon as its runs are in; a result dropped once every table using it is done."""
+
+    def __init__(self, plan: Plan, plots_dir: str | Path | None, progress: Callable[[str], None] | None) -> None:
+        self.plan, self.plots_dir, self.progress = plan, plots_dir, progress
+        self.results: dict[Run, RunResult] = {}
+        self.rows: dict[str, list[dict]] = {}
+        self.waiting = {k: set(plan.needs[k]) for k in plan.keys}
+        self.drawn: set = set()
+        self.t0 = time.perf_counter()
+
+    def run_done(self, run_: Run, res: RunResult) -> None:
+        self.results[run_] = res
+        for k in self.plan.keys:
+            if run_ in self.waiting[k]:
+                self.waiting[k].discard(run_)
+                if not self.waiting[k]:
+                    self._finish(k)
+
+    def _finish(self, key: str) -> None:
+        self.rows[key] = table_rows(key, self.results)
+        if self.plots_dir is not None:
+            from mjsmc import figures
+
+            for spec in self.plan.figures[key]:
+                if spec not in self.drawn:          # Tables 4.2-4.4 share the TRMS figures
+                    figures.draw_figure(spec, self.results, self.plots_dir)
+                    self.drawn.add(spec)
+        for r in self.plan.needs[key]:
+            if all(k in self.rows for k in self.plan.keys if r in self.plan.needs[k]):
+                self.results.pop(r, None)
+        if self.progress is not None:
+            n = len(self.plan.needs[key])
+            self.progress(f"[{len(self.rows)}/{len(self.plan.keys)}] {key} done ({n} run{'s' * (n != 1)}, "
+                          f"{self.plan.shared(key)} shared) {time.perf_counter() - self.t0:.1f} s")
+
+
+def _pool(plan: Plan, workers: int, overrides: dict | None, rrd_dir: str | Path | None, book: _Book) -> None:
+    """The distinct runs on a spawn process pool, longest first; results handed to ``book`` here."""
+    import multiprocessing as mp
+    import os
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    from mjsmc.sweep.execute import _sigint_ignored
+
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")       # one core per worker process
+    order = sorted(plan.runs, key=lambda r: -plan.cost[r])             # stable: ties in chapter order
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"), initializer=_worker_init)
+    try:
+        with _sigint_ignored():     # the workers spawn here and inherit Ctrl-C ignored (the parent stops them)
+            futures = {pool.submit(_worker_run, r, overrides, rrd_dir): r for r in order}
+        for fut in as_completed(futures):
+            book.run_done(futures[fut], _unwrap(fut.result()))
+    except BaseException:                    # Ctrl-C (or a failure): stop the workers now
+        procs = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for p in procs:
+            p.terminate()
+        raise
+    pool.shutdown()
+
+
+def _worker_init() -> None:
+    """Pool worker: Ctrl-C goes to the parent only; one MuJoCo thread; installed plug-ins loaded."""
+    import signal
+
+    from mjsmc import plant
+    from mjsmc.plugins import discover
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    plant.BATCH_THREADS = 1
+    discover()
+
+
+def _worker_run(run_: Run, overrides: dict | None, rrd_dir: str | Path | None):
+    """One run in a worker: (result, None), or (None, the failure) for the parent to raise (a
+    DivergenceError does not survive pickling as itself)."""
+    try:
+        return _run_case(run_, overrides, rrd_dir), None
+    except DivergenceError as exc:
+        return None, ("diverged", exc.t, exc.member, exc.state, exc.reason)
+    except ControllerError as exc:
+        return None, ("controller", str(exc))
+
+
+def _unwrap(out) -> RunResult:
+    res, err = out
+    if err is None:
+        return res
+    if err[0] == "diverged":
+        raise DivergenceError(*err[1:])
+    raise ControllerError(err[1])
