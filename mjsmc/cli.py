@@ -349,6 +349,7 @@ def _cmd_list(args) -> int:
     print("reproducible tables:")
     for key in table_keys():
         print(f"  {key:<20} {TABLES[key].title}")
+    print(f"  {'all':<20} every table above, each distinct run once, on every core")
     print("ready-made sweeps (mjsmc sweep --preset NAME):")
     for name, pr in PRESETS.items():
         print(f"  {name:<20} {pr.description}")
