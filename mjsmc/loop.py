@@ -32,6 +32,10 @@ DIVERGENCE_BOUND = 1e8  # |state| or |u| above this is treated as divergence (Mu
 INTEGRATORS = ("Euler", "RK4", "implicit", "implicitfast")
 """MuJoCo's integrators by name (``loop.integrator``; any case)."""
 
+STATE_SPACE_INTEGRATORS = ("RK4", "DOP853")     # = mjsmc.statespace's (the loop imports no plant; tested)
+"""A state-space plant's integrators (``loop.integrator``; any case; None: RK4): fixed-step RK4
+with ``substeps`` steps per period, or the adaptive reference DOP853 (``mjsmc.statespace``)."""
+
 
 @dataclass(frozen=True)
 class LoopConfig:
@@ -40,10 +44,12 @@ class LoopConfig:
     control_rate [Hz] (default 200 Hz = the thesis's fixed step 0.005 s): its period
     :attr:`control_period` [s] is the one source of the sampling period for the plant and the
     controller; duration [s]; substeps: physics steps per control period, so the physics step is
-    :attr:`physics_dt` = control_period / substeps (MuJoCo plants; state-space plants integrate a
-    whole period adaptively and ignore it); integrator: MuJoCo's integrator name, or None for a
-    plant without one; noise_pos [rad] / noise_vel [rad/s] standard deviations and noise_seed;
-    quantization [rad per count] (0: off); delay_ticks (0 or more); saturation [N·m] (None: off);
+    :attr:`physics_dt` = control_period / substeps (MuJoCo's step, or a state-space plant's RK4
+    step); integrator: MuJoCo's integrator name (:data:`INTEGRATORS`), or a state-space plant's
+    (:data:`STATE_SPACE_INTEGRATORS`: RK4, or DOP853, which is adaptive and ignores substeps), or
+    None (a state-space plant: RK4); each plant factory rejects a name not its own; noise_pos
+    [rad] / noise_vel [rad/s] standard deviations and noise_seed; quantization [rad per count]
+    (0: off); delay_ticks (0 or more); saturation [N·m] (None: off);
     record_member: which batch member a recorder shows; block: rows per streamed block;
     on_divergence: ``"raise"`` (stop the run with :class:`DivergenceError`) or ``"mask"`` (retire
     the diverged member: its rows become NaN from that tick, its time goes to
@@ -93,9 +99,10 @@ class LoopConfig:
                 raise ConfigError(f"loop.saturation must be None or finite numbers, got {sat!r}")
             sat = tuple(float(x) for x in sat) if isinstance(sat, (list, tuple)) else float(sat)
         integrator = loop.get("integrator")
-        if integrator is not None and (not isinstance(integrator, str)
-                                       or integrator.lower() not in {i.lower() for i in INTEGRATORS}):
-            raise ConfigError(f"loop.integrator must be one of {', '.join(INTEGRATORS)}, got {integrator!r}")
+        if integrator is not None and (not isinstance(integrator, str) or integrator.lower() not in
+                                       {i.lower() for i in INTEGRATORS + STATE_SPACE_INTEGRATORS}):
+            raise ConfigError(f"loop.integrator must be one of {', '.join(INTEGRATORS)} (MuJoCo plants) or "
+                              f"{', '.join(STATE_SPACE_INTEGRATORS)} (state-space plants), got {integrator!r}")
         cfg = cls(control_rate=float(rate), duration=number("duration"), noise_pos=number("noise_pos", default=0.0),
                   noise_vel=number("noise_vel", default=0.0), noise_seed=number("noise_seed", True, 0),
                   quantization=number("quantization", default=0.0), delay_ticks=number("delay_ticks", True, 0),

@@ -76,30 +76,37 @@ NOMINAL = VTOLParams(0.0, 0.0)
 
 def xi(t: float, x: np.ndarray) -> np.ndarray:
     """Matched perturbation ξ(t, x) of (4.130), (N, 2)."""
-    return np.stack([-5.0 * np.sin(0.5 * t) + x[:, 2], 2.0 * np.cos(0.2 * x[:, 0]) * x[:, 1] + 3.0], axis=1)
+    out = np.empty((x.shape[0], 2))
+    out[:, 0] = -5.0 * np.sin(0.5 * t) + x[:, 2]
+    out[:, 1] = 2.0 * np.cos(0.2 * x[:, 0]) * x[:, 1] + 3.0
+    return out
 
 
 def p(t: float, x: np.ndarray) -> np.ndarray:
     """Mismatched perturbation p(t, x) of (4.130), (N, 4)."""
     x1, x2, x3, x4 = x[:, 0], x[:, 1], x[:, 2], x[:, 3]
-    return np.stack([
-        np.sin(0.1 * x2) * (0.1 * x3 + 0.7 * x4),
-        -0.3 * x4 * np.cos(0.3 * x4 * t),
-        -2.0 * x1 - 0.3 * x2,
-        (0.2 * x1 + 0.4 * x4) * np.sin(0.4 * x3),
-    ], axis=1)
+    out = np.empty((x.shape[0], 4))
+    out[:, 0] = np.sin(0.1 * x2) * (0.1 * x3 + 0.7 * x4)
+    out[:, 1] = -0.3 * x4 * np.cos(0.3 * x4 * t)
+    out[:, 2] = -2.0 * x1 - 0.3 * x2
+    out[:, 3] = (0.2 * x1 + 0.4 * x4) * np.sin(0.4 * x3)
+    return out
 
 
 def dynamics(t: float, x: np.ndarray, u: np.ndarray, params: VTOLParams = VTOLParams()) -> np.ndarray:
-    """ẋ of (4.90) for a batch: x (N, 4), u (N, 2) -> (N, 4)."""
+    """ẋ of (4.90) for a batch: x (N, 4), u (N, 2) -> (N, 4).
+
+    Called at every integrator stage, so written with few NumPy calls (ξ and p fill their
+    columns in place, no ``np.stack``). Every operation is row-wise (the linear maps through
+    :func:`mjsmc.rowops.rows_times`, not ``@``): a member's ẋ does not depend on the batch."""
     x = np.asarray(x, dtype=float)
     v = np.asarray(u, dtype=float)
     # the scales may be per-member arrays (N,) in a batch, or scalars
     matched = np.reshape(np.asarray(params.matched, dtype=float), (-1, 1))
     mismatched = np.reshape(np.asarray(params.mismatched, dtype=float), (-1, 1))
-    if np.any(matched):
+    if matched.any():
         v = v + matched * xi(t, x)
     xdot = _rows_times(x, A) + _rows_times(v, B)
-    if np.any(mismatched):
+    if mismatched.any():
         xdot = xdot + mismatched * p(t, x)
     return xdot

@@ -250,8 +250,8 @@ def _call_factory(name: str, factory: Callable, model: Any, dt: float, gains: di
 # ------------------------------------------------------------------------------ data helpers
 
 def ideal_loop(control_rate: float, duration: float, **physics) -> dict:
-    """A scenario's ``loop`` data: rate [Hz], duration [s], physics settings (``substeps``,
-    ``integrator`` for MuJoCo plants), and every non-ideality off."""
+    """A scenario's ``loop`` data: rate [Hz], duration [s], physics settings (``substeps``, and
+    ``integrator``: MuJoCo's, or a state-space plant's RK4 / DOP853), and every non-ideality off."""
     return {"control_rate": control_rate, **physics, "duration": duration, "noise_pos": 0.0, "noise_vel": 0.0,
             "noise_seed": 0, "quantization": 0.0, "delay_ticks": 0, "saturation": None}
 
@@ -306,12 +306,17 @@ def check_gains(name: str, gains: dict, known: Sequence[str]) -> None:
 
 def state_space_plant(f, params_cls, n: int, nu: int = 1) -> PlantFactory:
     """The plant factory of a batched state-space plant ẋ = f(t, x, u, params): ``initial.x``
-    has n entries, ``plant.*`` are the fields of ``params_cls`` (one (N,) array each)."""
-    from mjsmc.statespace import StateSpacePlant
+    has n entries, ``plant.*`` are the fields of ``params_cls`` (one (N,) array each).
+
+    ``loop.integrator``: ``"RK4"`` (None: RK4) with ``loop.substeps`` fixed steps per control
+    period over the whole batch, or ``"DOP853"``, the adaptive per-member reference
+    (:mod:`mjsmc.statespace`); any other name is a ConfigError naming ``loop.integrator``."""
+    from mjsmc.statespace import StateSpacePlant, integrator_name
 
     def plant(members: list[dict], loop: LoopConfig):
+        integrator = integrator_name(loop.integrator, "loop.integrator")
         return StateSpacePlant(f, initial_states(members, "x", n), nu, batched_params(params_cls, members),
-                               loop.control_period)
+                               loop.control_period, integrator=integrator, substeps=loop.substeps)
 
     plant.__doc__ = f"A batch of {f.__module__}.{f.__name__}, one {params_cls.__name__} per member."
     return plant

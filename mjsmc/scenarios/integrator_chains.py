@@ -36,7 +36,9 @@ TRIPLE_INTEGRATOR = {
     "sensors": dict(EXACT_DERIVATIVE),    # the thesis's exact differentiator (Remark 5.4)
     "reference": dict(REGULATION),
     "disturbance": {"scale": 0.0},
-    "loop": ideal_loop(200.0, 10.0),
+    # RK4, 4 steps per period (1.25 ms): closed loop within 1e-10 of DOP853 (convergence study,
+    # docs/chapter6-plants.md "Integration of the state-space plants")
+    "loop": ideal_loop(200.0, 10.0, substeps=4, integrator="RK4"),
     "metrics": {"start": 0.0, "stop": 10.0, "step": 0.05, "transient": 5.0, "success_bound": 0.01},
     "controllers": {
         "atsm": {"c": [3.0, 2.0, 1.0], "beta": 1.0, "p": 5, "q": 3, "K": 15.0, "gamma": [1.51, 1.71],
@@ -53,8 +55,9 @@ INTEGRAL_TRIPLE = {
     "sensors": dict(EXACT_DERIVATIVE),    # the thesis's exact differentiator (Remark 5.4)
     "reference": dict(REGULATION),
     "disturbance": {"scale": 0.0},
-    # 200 Hz = the thesis's fixed step 0.005 s (section 3.4: ODE5 at 0.005 s)
-    "loop": ideal_loop(200.0, 10.0),
+    # 200 Hz = the thesis's fixed step 0.005 s (section 3.4: ODE5 at 0.005 s); the plant: RK4, 4 steps
+    # per period: closed loop within 2e-10 of DOP853 (docs/chapter6-plants.md "Integration ...")
+    "loop": ideal_loop(200.0, 10.0, substeps=4, integrator="RK4"),
     # success_bound: within half the initial |x1(0)| = 1 after 5 s (the nominal chain's slowest mode decays at 0.25/s)
     "metrics": {"start": 0.0, "stop": 10.0, "step": 0.05, "transient": 5.0, "success_bound": 0.5},
     "controllers": {
@@ -75,7 +78,8 @@ TRIPLE_NONLINEAR = {
     "sensors": dict(EXACT_DERIVATIVE),    # the thesis's exact differentiator (Remark 5.4)
     "reference": dict(REGULATION),
     "disturbance": {"scale": 0.0},
-    "loop": ideal_loop(200.0, 20.0),
+    # RK4, one step per period: closed loop within 1e-9 of DOP853 (docs/chapter6-plants.md "Integration ...")
+    "loop": ideal_loop(200.0, 20.0, substeps=1, integrator="RK4"),
     # Table 6.3: input performance over 0..20 s sampled every 0.01 s
     "metrics": {"start": 0.0, "stop": 20.0, "step": 0.01, "transient": 10.0, "band": 0.02, "success_bound": 0.05},
     "controllers": {

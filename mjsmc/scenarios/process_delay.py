@@ -27,8 +27,9 @@ DATA = {
     "sensors": dict(EXACT_DERIVATIVE),    # the thesis's exact differentiator (Remark 5.4)
     "reference": {"value": [1.0, 0.0, 0.0]},              # r = 1 (6.36); z_d = [r, 0, 0]
     "disturbance": {"scale": 0.0},
-    # 200 Hz = the thesis's fixed step 0.005 s (section 6.2.3: ODE8 at 0.005 s)
-    "loop": ideal_loop(200.0, 10.0),
+    # 200 Hz = the thesis's fixed step 0.005 s (section 6.2.3: ODE8 at 0.005 s); the plant: RK4, 4 steps
+    # per period (the pole at −10): closed loop within 1e-9 of DOP853 (docs/chapter6-plants.md "Integration ...")
+    "loop": ideal_loop(200.0, 10.0, substeps=4, integrator="RK4"),
     "metrics": {"start": 0.0, "stop": 10.0, "step": 0.05, "transient": 5.0, "band": 0.02, "success_bound": 0.05},
     "controllers": {
         # F from ξ, t_s by (6.34) and pole placement, P from (6.9) with R = 0.1 I; Υ (6.36): ϱ = 215.04,

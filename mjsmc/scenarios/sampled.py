@@ -1,7 +1,8 @@
 """Section 6.3.4: discrete ISM and CNF-ISM on the SISO (6.77)-(6.78) and MIMO (6.90)-(6.91) plants.
 
-The plants are continuous (solve_ivp between ticks); the controller runs at τ = the control
-period on the ZOH model (6.49) of its nominal (``nominal.A``, ``nominal.B``, output ``nominal.C``).
+The plants are continuous (RK4 between ticks, ``loop.substeps`` steps per period); the controller
+runs at τ = the control period on the ZOH model (6.49) of its nominal (``nominal.A``, ``nominal.B``,
+output ``nominal.C``).
 Actual plant: f_m = ``plant.amplitude`` sin(``plant.omega`` t) (MIMO: [sin, cos]).
 """
 
@@ -31,7 +32,9 @@ DISCRETE_SISO = {
     "sensors": dict(EXACT_DERIVATIVE),    # the thesis's exact differentiator (Remark 5.4)
     "reference": {"value": [0.0, 0.0, 0.0]},
     "disturbance": {"scale": 0.0},
-    "loop": ideal_loop(100.0, 2.0),                          # τ = 0.01 s
+    # τ = 0.01 s; the plant: RK4, 16 steps per period (eigenvalues 13.6 ± 9.7j, −12.3): closed loop
+    # within 1e-9 of DOP853 (docs/chapter6-plants.md "Integration of the state-space plants")
+    "loop": ideal_loop(100.0, 2.0, substeps=16, integrator="RK4"),
     "metrics": {"start": 0.0, "stop": 2.0, "step": 0.01, "transient": 1.0, "band": 0.02, "success_bound": 0.02},
     "controllers": {
         # CNF-ISM: ξ = 0.57, t_s = 0.42 -> poles 0.900 ± 0.125j and 0.1; Υ = −20.5 exp(−9 y²) (6.83);
@@ -58,7 +61,9 @@ DISCRETE_MIMO = {
     "sensors": dict(EXACT_DERIVATIVE),    # the thesis's exact differentiator (Remark 5.4)
     "reference": {"value": [0.0, 0.0, 0.0]},
     "disturbance": {"scale": 0.0},
-    "loop": ideal_loop(1000.0, 1.5),                         # τ = 0.001 s
+    # τ = 0.001 s; the plant: RK4, one step per period: closed loop within 1e-9 of DOP853
+    # (docs/chapter6-plants.md "Integration of the state-space plants")
+    "loop": ideal_loop(1000.0, 1.5, substeps=1, integrator="RK4"),
     "metrics": {"start": 0.0, "stop": 1.5, "step": 0.001, "transient": 1.0, "band": 0.02, "success_bound": 0.02},
     "controllers": {
         "cnf-ism": {"rho": 57.3871, **_MIMO},    # Υ = −57.3871 exp(−8 y²) (6.92), R = 0.1 I (6.94)

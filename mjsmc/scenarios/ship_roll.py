@@ -34,7 +34,8 @@ DATA = {
     "sensors": dict(EXACT_DERIVATIVE),    # the thesis's exact differentiator (Remark 5.4)
     "reference": {"value": [0.0, 0.0, 0.0]},
     "disturbance": {"scale": 0.0},
-    "loop": ideal_loop(200.0, 5.0),
+    # RK4, one step per period: closed loop within 1e-9 of DOP853 (docs/chapter6-plants.md "Integration ...")
+    "loop": ideal_loop(200.0, 5.0, substeps=1, integrator="RK4"),
     # Table 6.2: TV (6.42) and 2-norm energy of u over 0..5 s sampled every 0.01 s
     "metrics": {"start": 0.0, "stop": 5.0, "step": 0.01, "transient": 3.0, "band": 0.02, "success_bound": 0.01},
     "controllers": {

@@ -28,7 +28,9 @@ DATA = {
     "sensors": dict(EXACT_DERIVATIVE),    # the thesis's exact differentiator (Remark 5.4)
     "reference": {"value": [0.0, 0.0, 0.0, 0.0]},
     "disturbance": {"scale": 0.0},
-    "loop": ideal_loop(1000.0, 20.0),
+    # RK4, one step per 1 ms period: the proposed law's closed loop within 1e-9 of DOP853; Wen & Cheng's is
+    # chaotic from 1.05 s on (docs/chapter6-plants.md "Integration of the state-space plants")
+    "loop": ideal_loop(1000.0, 20.0, substeps=1, integrator="RK4"),
     # success_bound: every state within 0.1 after 10 s (the proposed controller's band, tests/test_vtol_aircraft.py)
     "metrics": {"start": 0.0, "stop": 20.0, "step": 0.05, "transient": 10.0, "success_bound": 0.1},
     "controllers": {
