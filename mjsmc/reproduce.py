@@ -438,28 +438,11 @@ class _Book:
 
 def _pool(plan: Plan, workers: int, overrides: dict | None, rrd_dir: str | Path | None, book: _Book) -> None:
     """The distinct runs on a spawn process pool, longest first; results handed to ``book`` here."""
-    import multiprocessing as mp
-    import os
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from mjsmc.sweep.execute import spawn_pool
 
-    from mjsmc.sweep.execute import _sigint_ignored
-
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ.setdefault(var, "1")       # one core per worker process
     order = sorted(plan.runs, key=lambda r: -plan.cost[r])             # stable: ties in chapter order
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"), initializer=_worker_init)
-    try:
-        with _sigint_ignored():     # the workers spawn here and inherit Ctrl-C ignored (the parent stops them)
-            futures = {pool.submit(_worker_run, r, overrides, rrd_dir): r for r in order}
-        for fut in as_completed(futures):
-            book.run_done(futures[fut], _unwrap(fut.result()))
-    except BaseException:                    # Ctrl-C (or a failure): stop the workers now
-        procs = list((getattr(pool, "_processes", None) or {}).values())
-        pool.shutdown(wait=False, cancel_futures=True)
-        for p in procs:
-            p.terminate()
-        raise
-    pool.shutdown()
+    spawn_pool([(r, _worker_run, (r, overrides, rrd_dir)) for r in order], workers, _worker_init,
+               lambda r, res: book.run_done(r, _unwrap(res)))
 
 
 def _worker_init() -> None:

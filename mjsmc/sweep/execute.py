@@ -143,16 +143,24 @@ def _local(units: Sequence[WorkUnit], workers: int, on_result: Callable) -> None
         for u in units:
             on_result(u, run_unit(u))
         return
+    spawn_pool([(u, run_unit, (u, 1)) for u in units], workers, _ignore_sigint, on_result)   # one core per worker
+
+
+def spawn_pool(jobs: Sequence[tuple[Any, Callable, tuple]], workers: int, initializer: Callable,
+               on_result: Callable[[Any, Any], None]) -> None:
+    """Run each job ``(key, fn, args)`` as ``fn(*args)`` on a spawn pool of ``workers`` one-core
+    processes, in the given order, calling ``on_result(key, result)`` here as each finishes. The
+    workers start with Ctrl-C ignored (inherited while they spawn, not only once ``initializer``
+    runs after their imports); on Ctrl-C or a failure they are terminated and the error re-raised."""
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")       # one core per worker process
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"), initializer=_ignore_sigint)
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"), initializer=initializer)
     try:
-        with _sigint_ignored():     # the workers spawn here: they start with Ctrl-C ignored (inherited),
-            # not only once their initializer runs after their imports
-            futures = {pool.submit(run_unit, u, 1): u for u in units}   # one core per worker
+        with _sigint_ignored():
+            futures = {pool.submit(fn, *args): key for key, fn, args in jobs}
         for fut in as_completed(futures):
             on_result(futures[fut], fut.result())
     except BaseException:                    # Ctrl-C (or a failure): stop the workers now
