@@ -317,12 +317,12 @@ def simulate(plant, controller, reference: Callable[[float], np.ndarray], cfg: L
         plant.apply(u if input_disturbance is None else u + input_disturbance(t))
         plant.advance(t, disturbance)
         bad = plant.unstable_members()
-        if bad.size:   # MuJoCo reset the member: report the last state before the failing period
+        if bad.size:   # e.g. MuJoCo reset the member: report the last state before the failing period
             unstable = np.zeros(n_batch, dtype=bool)
             unstable[bad] = True
             t_next = period_ns * (k + 1) / 1e9
-            diverge(k + 1, t_next, unstable, raw, u, f"MuJoCo found the simulation unstable after t={t:.6g} s "
-                    "and reset it; state shown at that time")
+            why = getattr(plant, "UNSTABLE", "the plant became unstable")
+            diverge(k + 1, t_next, unstable, raw, u, f"{why} after t={t:.6g} s; state shown at that time")
     flush(buf.rows)
     meta = {"wall_s": time.perf_counter() - wall0}
     if masking:

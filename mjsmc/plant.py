@@ -62,6 +62,7 @@ class MujocoPlant:
     """
 
     output_key = "q"
+    UNSTABLE = "MuJoCo found the simulation unstable and reset it"   # the loop's divergence reason
 
     def __init__(self, models: Sequence[mujoco.MjModel], q0: np.ndarray, qdot0: np.ndarray, substeps: int,
                  act0: np.ndarray | None = None, generalized_force: GeneralizedForce | None = None,

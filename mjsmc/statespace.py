@@ -69,6 +69,7 @@ class StateSpacePlant:
     """
 
     output_key = "x"
+    UNSTABLE = "the state-space plant's integration went non-finite"   # the loop's divergence reason
 
     def __init__(self, f: StateFunction, x0: np.ndarray, nu: int, params: Any, control_period: float,
                  disturbance_matrix: np.ndarray | None = None, rtol: float = 1e-10, atol: float = 1e-12,
