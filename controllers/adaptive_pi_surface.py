@@ -71,7 +71,6 @@ Wen and Cheng's law, :class:`WenChengSMC.update` (section 4.4.3):
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import place_poles
 
 from mjsmc.controllers.base import Controller
 from mjsmc.controllers.derivatives import check_source
@@ -91,6 +90,8 @@ def _nonneg(name: str, **vals) -> None:
 
 def place_K(A, B, poles) -> np.ndarray:
     """K (m, n) with eig(A + B K) = poles (scipy's place_poles gives A − B K_pp, so K = −K_pp)."""
+    from scipy.signal import place_poles        # here: scipy.signal costs ~0.6 s to import
+
     return -place_poles(np.asarray(A, float), np.asarray(B, float), np.asarray(poles, float)).gain_matrix
 
 

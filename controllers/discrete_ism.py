@@ -64,7 +64,6 @@ import math
 
 import numpy as np
 from scipy.linalg import solve_discrete_lyapunov
-from scipy.signal import place_poles
 
 from mjsmc.controllers.base import Controller
 from mjsmc.errors import ConfigError
@@ -98,6 +97,8 @@ def ism_phi(phi: np.ndarray, gamma: np.ndarray, G: np.ndarray) -> np.ndarray:
 def design_K(phi: np.ndarray, gamma: np.ndarray, G: np.ndarray, poles) -> np.ndarray:
     """K (m, n) with eig(φ + Γ_τ K) = poles, φ of :func:`ism_phi` (u_c = K x; pole placement)."""
     Phi = ism_phi(phi, gamma, G)
+    from scipy.signal import place_poles        # here: scipy.signal costs ~0.6 s to import
+
     return -place_poles(Phi, np.asarray(gamma, float), np.asarray(poles)).gain_matrix
 
 

@@ -46,7 +46,6 @@ import math
 
 import numpy as np
 from scipy.linalg import solve_continuous_lyapunov
-from scipy.signal import place_poles
 
 from mjsmc.controllers.base import Controller
 from mjsmc.errors import ConfigError
@@ -82,6 +81,8 @@ def damping_poles(xi: float, ts: float) -> np.ndarray:
 
 def design_F(a11: np.ndarray, a12: np.ndarray, poles) -> np.ndarray:
     """F (1, n−1) with eig(a11 − a12 F) = poles (pole placement)."""
+    from scipy.signal import place_poles        # here: scipy.signal costs ~0.6 s to import
+
     return place_poles(np.asarray(a11, float), np.asarray(a12, float).reshape(-1, 1), poles).gain_matrix
 
 

@@ -8,7 +8,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.signal import cont2discrete
 
 from mjsmc.errors import ConfigError
 
@@ -22,5 +21,7 @@ def discretise(A: np.ndarray, B: np.ndarray, tau: float) -> tuple[np.ndarray, np
     if A.ndim != 2 or A.shape[0] != A.shape[1] or B.ndim != 2 or B.shape[0] != A.shape[0]:
         raise ConfigError(f"discretise needs A (n, n) and B (n, m), got {A.shape} and {B.shape}")
     n, m = B.shape
+    from scipy.signal import cont2discrete      # here: scipy.signal costs ~0.6 s to import
+
     phi, gamma, *_ = cont2discrete((A, B, np.eye(n), np.zeros((n, m))), float(tau), method="zoh")
     return np.asarray(phi), np.asarray(gamma)
