@@ -96,6 +96,7 @@ def test_batched_evaluation_equals_single_member_bit_for_bit(name):
     assert not np.array_equal(batched[0], batched[1])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", PLANTS)
 def test_statespace_plant_step_of_0p1s_matches_solve_ivp(name):
     f, _, cls, nu, printed, x0 = PLANTS[name]

@@ -85,7 +85,8 @@ def test_diverging_run_names_time_and_state_and_exits_1(capsys, tmp_path):
     assert read_series(rrd)["q"][1].shape[0] >= 1    # the recording was closed and holds the rows up to the failure
 
 
-def test_reproduce_json_rows_have_ours_beside_thesis(capsys):
+@pytest.mark.slow
+def test_reproduce_json_rows_have_ours_beside_thesis(capsys, reproduce_shares_runs):
     code, out, _ = _run(capsys, "reproduce", "5.2", "--json")
     assert code == 0
     rows = json.loads(out)["rows"]
@@ -96,7 +97,9 @@ def test_reproduce_json_rows_have_ours_beside_thesis(capsys):
         assert r["ours"] > 0 and np.isfinite(r["ours"])
 
 
-def test_reproduce_4_5_prints_figure_quantities_without_thesis_values(capsys):
+@pytest.mark.slow
+@pytest.mark.xdist_group("vtol-thesis-runs")      # test_vtol_control.py makes four of its five runs
+def test_reproduce_4_5_prints_figure_quantities_without_thesis_values(capsys, reproduce_shares_runs):
     code, out, _ = _run(capsys, "reproduce", "4.5", "--json")
     assert code == 0
     rows = json.loads(out)["rows"]

@@ -139,6 +139,7 @@ def test_rrd_dir_gets_one_recording_per_controller(capsys, tmp_path):
     assert all((tmp_path / "r" / f).stat().st_size > 0 for f in files)
 
 
+@pytest.mark.slow
 def test_plots_writes_the_two_overlays_deterministically(capsys, tmp_path):
     pytest.importorskip("matplotlib")
     code, out, err = _cli(capsys, "compare", "two-link", "--controller", "atsm,defoort", "--duration", "0.2",

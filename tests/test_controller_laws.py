@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import mjsmc
 from mjsmc.controllers.base import check_odd_ratio, spow
 from mjsmc.controllers.terminal import FengNTSM
 from mjsmc.controllers.twisting import defoort_exponents
@@ -66,13 +65,14 @@ def test_feng_switching_term_satisfies_the_lyapunov_condition():
 # the printed formula, which no code here implements, so it is not a test.)
 
 
-def test_triple_integrator_atsm_input_has_lower_total_variation_than_defoort():
+@pytest.mark.slow
+def test_triple_integrator_atsm_input_has_lower_total_variation_than_defoort(shared_run):
     """Section 5.3 (Figs. 5.1, 5.2): the proposed input is smoother than Defoort et al.'s. The
     claim is an ordering, so the test is one. No state bound is asserted at 10 s. Defoort's
     nominal loop (5.23) is a homogeneous finite-time controller, and its sampled residual under
     the super-twisting part has a constant the thesis does not give (as in
     docs/convergence-bands.md §1.4). The run is also still converging at 10 s: max|x| over
     the last 0.5 s is 0.05 (x3). A number put here would be read off the run."""
-    atsm = mjsmc.run("triple-integrator", "atsm")
-    defoort = mjsmc.run("triple-integrator", "defoort")
+    atsm = shared_run("triple-integrator", "atsm")          # Table 5.3's runs (test_figures.py)
+    defoort = shared_run("triple-integrator", "defoort")
     assert atsm.metrics["tv"][0][0] < defoort.metrics["tv"][0][0]

@@ -31,6 +31,11 @@ from mjsmc.scenarios import get_scenario
 
 PD_SURFACES = ("nonlinear", "linear-1", "linear-2", "linear-3")
 
+# The pendulum, process-delay and ship-roll runs are those of test_integral_smc.py,
+# test_nonlinear_surface_control.py and test_ship_roll_control.py (tests/conftest.py: shared_run):
+# one worker makes them for all four modules. Every test here checks a thesis-horizon run.
+pytestmark = [pytest.mark.xdist_group("chapter-3-6-runs"), pytest.mark.slow]
+
 
 def _ctrl_object(scenario: str, controller: str):
     """The controller the scenario builds (its F, P, a12ᵀP, gains), without running it."""
@@ -78,8 +83,8 @@ def ch3_triple():
 
 
 @pytest.fixture(scope="module")
-def ch3_pendulum():
-    return Ch3Run(mjsmc.run("pendulum", "adaptive-ism"))
+def ch3_pendulum(shared_run):
+    return Ch3Run(shared_run("pendulum", "adaptive-ism"))
 
 
 def _triple_x2_bound(r: Ch3Run) -> np.ndarray:
@@ -287,9 +292,9 @@ class NSRun:
         return V, lam, Pa12, nu, gain
 
 
-def _sin_time_run(scenario: str, controller: str) -> NSRun:
+def _sin_time_run(scenario: str, controller: str, run=mjsmc.run) -> NSRun:
     """A run of a plant whose matched uncertainty is f_m = a sin(ω t) (process with delay, ship roll)."""
-    res = mjsmc.run(scenario, controller)
+    res = run(scenario, controller)
     a, om = float(res.data["plant"]["amplitude"]), float(res.data["plant"]["omega"])
     return NSRun(res, _ctrl_object(scenario, controller),
                  f=lambda t, z: a * np.sin(om * t),
@@ -297,8 +302,8 @@ def _sin_time_run(scenario: str, controller: str) -> NSRun:
                  fddot=lambda t, z, zd: -a * om ** 2 * np.sin(om * t))
 
 
-def _pd_run(controller: str) -> NSRun:
-    return _sin_time_run("process-delay", controller)
+def _pd_run(controller: str, run=mjsmc.run) -> NSRun:
+    return _sin_time_run("process-delay", controller, run)
 
 
 def _tn_run() -> NSRun:
@@ -312,8 +317,8 @@ def _tn_run() -> NSRun:
 
 
 @pytest.fixture(scope="module")
-def pd_runs():
-    return {c: _pd_run(c) for c in PD_SURFACES}
+def pd_runs(shared_run):
+    return {c: _pd_run(c, shared_run) for c in PD_SURFACES}
 
 
 @pytest.fixture(scope="module")
@@ -466,8 +471,8 @@ SHIP = ("nonlinear", "nonlinear-6.9")
 
 
 @pytest.fixture(scope="module")
-def ship_runs():
-    return {c: _sin_time_run("ship-roll", c) for c in SHIP}
+def ship_runs(shared_run):
+    return {c: _sin_time_run("ship-roll", c, shared_run) for c in SHIP}
 
 
 @pytest.mark.parametrize("controller", SHIP)

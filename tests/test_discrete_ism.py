@@ -171,6 +171,10 @@ CASES = {"siso": ("discrete-siso", se.SISO_A, se.SISO_B, se.SISO_TAU, 0.3, 2 * m
          "mimo": ("discrete-mimo", se.MIMO_A, se.MIMO_B, se.MIMO_TAU, 0.3, 4 * math.pi, True)}
 
 
+# under pytest -n one worker runs this module: its module fixtures (the closed loops) are made once
+pytestmark = pytest.mark.xdist_group("test_discrete_ism")
+
+
 @pytest.fixture(scope="module")
 def loops():
     out = {}
@@ -180,6 +184,7 @@ def loops():
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("key,controller", [("siso", "ism-1"), ("siso", "cnf-ism"), ("mimo", "abidi-ism"),
                                             ("mimo", "cnf-ism")])
 def test_continuous_plant_follows_the_derived_closed_loop_recursion(loops, key, controller):
@@ -201,6 +206,7 @@ def test_continuous_plant_follows_the_derived_closed_loop_recursion(loops, key, 
     assert np.max(np.abs(pred[:-1] - x[1:])) < 1e-7 * max(1.0, np.max(np.abs(x)))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("key,controller", [("siso", "ism-1"), ("siso", "cnf-ism"), ("mimo", "abidi-ism"),
                                             ("mimo", "cnf-ism")])
 def test_surface_stays_within_the_disturbance_variation_bound_of_6_60(loops, key, controller):
@@ -229,6 +235,7 @@ def _gain_sum(M: np.ndarray) -> float:
     raise AssertionError("Σ‖M^j‖ did not converge")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("key,controller", [("siso", "ism-1"), ("siso", "cnf-ism"), ("mimo", "abidi-ism"),
                                             ("mimo", "cnf-ism")])
 def test_state_ends_in_its_derived_ultimate_bound(loops, key, controller):
@@ -261,6 +268,7 @@ def test_state_ends_in_its_derived_ultimate_bound(loops, key, controller):
 
 # --- the thesis's claims ---------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_cnf_ism_overshoots_less_and_settles_sooner_than_every_plain_discrete_ism(loops):
     cnf = transient_indices(loops["siso", "cnf-ism"].trace, 0.02)
     for c in ("ism-1", "ism-2", "ism-3"):
@@ -271,11 +279,13 @@ def test_cnf_ism_overshoots_less_and_settles_sooner_than_every_plain_discrete_is
     assert m_cnf["overshoot_pct"][0, 0] < m_ism["overshoot_pct"][0, 0]
 
 
+@pytest.mark.slow
 def test_higher_damping_orders_the_plain_ism_overshoot_as_table_6_4(loops):
     over = [transient_indices(loops["siso", c].trace, 0.02)["overshoot_pct"][0, 0] for c in ("ism-1", "ism-2", "ism-3")]
     assert over[0] > over[1] > over[2] > 0
 
 
+@pytest.mark.slow
 def test_cnf_ism_spends_slightly_more_energy_than_the_discrete_ism(loops):
     """Section 6.3.4.1: 43.65 against 43.44 ("0.5 % more"). The claim's direction is asserted.
     Its size has no tolerance that could be derived. The printed energies, to their 2 decimals,

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import sqlite3
 import subprocess
 import sys
@@ -17,13 +18,20 @@ ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
 
 
+# one worker runs this module under pytest -n: the examples are installed once
+pytestmark = [pytest.mark.slow, pytest.mark.subprocess, pytest.mark.xdist_group("test_examples")]
+
+
 @pytest.fixture(scope="module")
 def site(tmp_path_factory) -> Path:
-    """Both example packages pip-installed (no dependencies, no network) into one folder."""
-    site = tmp_path_factory.mktemp("site")
+    """Both example packages pip-installed (no dependencies, no network) into one folder. Each is
+    built from a copy, so that the build (build/, *.egg-info) writes nothing into examples/ (which
+    another checkout's or process's test run may be reading)."""
+    site, src = tmp_path_factory.mktemp("site"), tmp_path_factory.mktemp("src")
     for pkg in ("mjsmc-supertwisting", "mjsmc-dcpendulum"):
+        shutil.copytree(EXAMPLES / pkg, src / pkg, ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"))
         pip = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation",
-                              "--target", str(site), str(EXAMPLES / pkg)], capture_output=True, text=True, timeout=600)
+                              "--target", str(site), str(src / pkg)], capture_output=True, text=True, timeout=600)
         assert pip.returncode == 0, pip.stderr
     return site
 
@@ -61,12 +69,14 @@ def sweep_both_backends(site: Path, cwd: Path, *argv) -> list[tuple]:
     return local
 
 
+@pytest.mark.ray
 def test_super_twisting_installed_runs_compares_and_sweeps_on_both_backends(site, tmp_path):
     listed = ok(mjsmc(site, tmp_path, "list"))
     assert "atsm (default), feng, defoort, super-twisting" in listed
-    run = json.loads(ok(mjsmc(site, tmp_path, "run", "two-link", "--controller", "super-twisting", "--json")))
+    short = ("--duration", 3.0)          # compare's iae = run's holds at any horizon
+    run = json.loads(ok(mjsmc(site, tmp_path, "run", "two-link", "--controller", "super-twisting", "--json", *short)))
     cmp = json.loads(ok(mjsmc(site, tmp_path, "compare", "two-link", "--controller", "atsm,defoort,super-twisting",
-                              "--json", "--plots", "figs")))
+                              "--json", "--plots", "figs", *short)))
     assert cmp["controllers"] == ["atsm", "defoort", "super-twisting"]
     iae = [r["values"]["super-twisting"] for r in cmp["rows"] if r["metric"] == "iae"]
     assert iae == run["metrics"]["iae"]
@@ -94,6 +104,7 @@ print("identical", len(installed.trace.t))
     assert "identical 601" in ok(python(site, tmp_path, code))
 
 
+@pytest.mark.ray
 def test_dc_pendulum_installed_adds_its_plant_runs_and_sweeps_on_both_backends(site, tmp_path):
     listed = ok(mjsmc(site, tmp_path, "list"))
     assert "dc-pendulum" in listed and "plug-in, family dc-pendulum" in listed

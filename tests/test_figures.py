@@ -24,6 +24,10 @@ def _all_runs() -> list[tuple[str, str]]:
     return sorted({r for specs in FIGURES.values() for spec in specs for r in spec.runs})
 
 
+# under pytest -n one worker runs this module: its module fixtures (the short runs of every figure) are made once
+pytestmark = pytest.mark.xdist_group("test_figures")
+
+
 @pytest.fixture(scope="module")
 def short_results():
     """A 0.3 s run of every (scenario, controller) any figure draws."""
@@ -51,6 +55,7 @@ def test_a_figure_number_means_the_same_figure_in_every_table():
             assert seen.setdefault(spec.number, spec) == spec, spec.number
 
 
+@pytest.mark.slow
 def test_every_drawn_signal_and_column_exists_in_a_short_run(short_results):
     for specs in FIGURES.values():
         for spec in specs:
@@ -66,6 +71,7 @@ def test_every_drawn_signal_and_column_exists_in_a_short_run(short_results):
                         assert len(c.names) == len(cols), (spec.number, c.signal)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("key", sorted(FIGURES))
 def test_make_figures_writes_a_png_per_figure_named_after_it(key, short_results, tmp_path):
     from matplotlib.image import imread
@@ -80,19 +86,22 @@ def test_make_figures_writes_a_png_per_figure_named_after_it(key, short_results,
         assert img[..., :3].std() > 0.05, p.name          # not a blank canvas
 
 
+@pytest.mark.slow
 def test_same_inputs_give_byte_identical_pngs(short_results, tmp_path):
     a = make_figures("5.3", short_results, tmp_path / "a")
     b = make_figures("5.3", short_results, tmp_path / "b")
     assert [p.read_bytes() for p in a] == [p.read_bytes() for p in b]
 
 
+@pytest.mark.slow
 def test_make_figures_names_a_missing_run(short_results, tmp_path):
     partial = {r: v for r, v in short_results.items() if r != ("two-link", "feng")}
     with pytest.raises(ConfigError, match="two-link / feng"):
         make_figures("5.2", partial, tmp_path)
 
 
-def test_cli_reproduce_plots_writes_the_figures_after_the_table(capsys, tmp_path):
+@pytest.mark.slow
+def test_cli_reproduce_plots_writes_the_figures_after_the_table(capsys, tmp_path, reproduce_shares_runs):
     out_dir = tmp_path / "figs"
     assert main(["reproduce", "5.3", "--plots", str(out_dir)]) == 0
     out = capsys.readouterr().out
@@ -104,6 +113,7 @@ def test_cli_reproduce_plots_writes_the_figures_after_the_table(capsys, tmp_path
     assert d["rows"] and [Path(p).name for p in d["figures"]] == names
 
 
+@pytest.mark.slow
 def test_extra_runs_are_drawn_but_give_no_rows(monkeypatch, tmp_path):
     import mjsmc.figures as figs
 

@@ -16,6 +16,9 @@ from mjsmc.metrics import tv
 
 H = 0.005
 
+# The pendulum runs are test_convergence_bands.py's too (tests/conftest.py: shared_run).
+pytestmark = pytest.mark.xdist_group("chapter-3-6-runs")
+
 
 def test_exponents_satisfy_theorem_3_1_and_the_printed_pendulum_pair_does_not():
     a = defoort_exponents(0.75, 3)
@@ -42,6 +45,7 @@ def runs():
     return {c: mjsmc.run("integral-triple", c) for c in ("adaptive-ism", "defoort-ism")}
 
 
+@pytest.mark.slow
 def test_defoort_ism_holds_its_surface_within_one_sampling_step(runs):
     """ṡ = p(x) − G sign s with |p| <= 1 < G = 1.5 and s(0) = 0: sampled at h, |s| cannot leave
     (G + max|p|) h = 0.0125."""
@@ -49,6 +53,7 @@ def test_defoort_ism_holds_its_surface_within_one_sampling_step(runs):
     assert s[0] == 0.0 and np.max(np.abs(s)) <= (1.5 + 1.0) * H
 
 
+@pytest.mark.slow
 def test_adaptive_integral_control_is_smooth_where_3_13_chatters(runs):
     tv_a = tv(runs["adaptive-ism"].trace["u"][:, 0, 0])
     tv_d = tv(runs["defoort-ism"].trace["u"][:, 0, 0])
@@ -67,6 +72,7 @@ def test_adaptive_integral_control_is_smooth_where_3_13_chatters(runs):
     assert np.max(np.abs(np.diff(runs["adaptive-ism"].trace["u"][:, 0, 0]))) < jumps.min()
 
 
+@pytest.mark.slow
 def test_adaptive_gain_grows_only_outside_the_dead_zone(runs):
     tr = runs["adaptive-ism"].trace
     T, sig = tr["ctrl/T_hat"][:, 0, 0], tr["ctrl/sigma"][:, 0, 0]
@@ -75,6 +81,7 @@ def test_adaptive_gain_grows_only_outside_the_dead_zone(runs):
     np.testing.assert_allclose(dT, H * 0.8 * np.abs(sig[:-1]) * (np.abs(sig[:-1]) >= 0.01), rtol=1e-9, atol=1e-15)
 
 
+@pytest.mark.slow
 def test_both_controllers_bring_the_state_down_from_x0(runs):
     """The scenario's stated success criterion, the one the sweeps use (mjsmc/sweep/report.py).
     Every channel's max |x| after metrics.transient = 5 s must be at most
@@ -86,6 +93,7 @@ def test_both_controllers_bring_the_state_down_from_x0(runs):
         assert np.all(r.metrics["max_error_after_transient"][0] <= bound), r.metrics["max_error_after_transient"]
 
 
+@pytest.mark.slow
 def test_batch_equals_single_runs():
     o = {"loop.duration": 2.0}
     members = [{"plant.a": 1.0}, {"plant.a": 0.5}, {"initial.x": [0.5, 0.0, 0.0]}]
@@ -105,10 +113,11 @@ def test_bad_gains_are_rejected_with_the_value(kw):
 # --- section 3.4.2: the MuJoCo cart-pole tracking sin(0.5 π t) ---------------------------------
 
 @pytest.fixture(scope="module")
-def pendulum():
-    return {c: mjsmc.run("pendulum", c) for c in ("adaptive-ism", "defoort-ism")}
+def pendulum(shared_run):
+    return {c: shared_run("pendulum", c) for c in ("adaptive-ism", "defoort-ism")}
 
 
+@pytest.mark.slow
 def test_pendulum_ism_surface_stays_within_one_step_of_its_reaching_law(pendulum):
     """The nominal model equals the plant but for Δ, so ṡ = Δ − G sign s with |Δ| <= 7 + 1 = 8
     < G = 10 and s(0) = 0: sampled at h, |s| <= (G + 8) h = 0.09."""
@@ -116,6 +125,7 @@ def test_pendulum_ism_surface_stays_within_one_step_of_its_reaching_law(pendulum
     assert s[0] == 0.0 and np.max(np.abs(s)) <= (10.0 + 8.0) * H
 
 
+@pytest.mark.slow
 def test_pendulum_adaptive_control_is_far_smoother_than_3_13(pendulum):
     u_a = pendulum["adaptive-ism"].trace["u"][:, 0, 0]
     u_d = pendulum["defoort-ism"].trace["u"][:, 0, 0]

@@ -104,6 +104,7 @@ def test_closed_form_error_transfer_functions_equal_the_state_space_ones():
         assert np.allclose(np.abs(ss), _H(leso, w), rtol=1e-10)
 
 
+@pytest.mark.slow
 def test_sinusoidal_disturbance_steady_error_is_the_observer_frequency_response():
     # Thesis bandwidth ω0 = 6.5, f = sin 2t, known input 0.01 cos 1.3t, step 0.1 ms (section
     # 4.5's RK4 step). ẋ(0) = −A/ω makes x a pure sinusoid plus the u part (no drift). The
@@ -157,6 +158,7 @@ def test_higher_bandwidth_converges_faster():
     assert np.allclose(ts * np.array(omegas), ts[0] * omegas[0], rtol=0.02)
 
 
+@pytest.mark.slow
 def test_higher_bandwidth_leaves_smaller_sinusoidal_errors():
     # Same signals as the frequency-response test at three bandwidths, h = 0.5 ms: each steady
     # amplitude is A|H_i(jω)| within 10 % + ALLOW_i, and they fall with ω0 (H_{n+1} ~ 3ω/ω0,

@@ -219,6 +219,7 @@ def test_thesis_vtol_gains_converge_on_a_signal_with_second_derivative_below_150
     assert err[t >= T].max() <= 1.25 * c * L * h                      # ≈ 0.25 rad/s of 15
 
 
+@pytest.mark.slow
 def test_substeps_with_extrapolated_input_stay_first_order_and_gain_accuracy():
     # Substeps integrate (4.86) with the input extrapolated linearly from the last two samples,
     # off f by ≤ L h² over the period: a perturbation of size ε = L h² whose effect √(ε L) = L h

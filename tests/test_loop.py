@@ -552,6 +552,8 @@ def test_run_loop_refuses_bad_timing_before_touching_the_plant():
 # --------------------------------------------------------------------------- interface
 
 
+@pytest.mark.slow
+@pytest.mark.subprocess
 def test_controller_interface_imports_on_its_own():
     # a user writing a controller starts with `from mjsmc.controllers.base import Controller`
     res = subprocess.run([sys.executable, "-c", "from mjsmc.controllers.base import Controller"],
@@ -559,6 +561,7 @@ def test_controller_interface_imports_on_its_own():
     assert res.returncode == 0, res.stderr.strip().splitlines()[-1]
 
 
+@pytest.mark.subprocess
 def test_no_generic_top_level_controllers_module_is_installed(tmp_path):
     # controllers/ installs as mjsmc.controllers; outside the checkout `import controllers` must fail
     res = subprocess.run([sys.executable, "-c", "import controllers"], cwd=tmp_path, capture_output=True,

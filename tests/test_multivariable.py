@@ -116,6 +116,7 @@ def _hs_law(**kw):
     return AdaptiveSMCLaw(A_H, B_H, 0.01, **g)
 
 
+@pytest.mark.slow
 def test_adaptive_smc_drives_the_linear_horizontal_model_to_the_set_point():
     tr = _run(_hs_law(), A_H, B_H, [0.0, 0.0, 0.0], 1.0)
     # on the nominal model (no uncertainty) the sliding dynamics a_hs has eigenvalues -0.62 ± 1.19j:
@@ -131,6 +132,7 @@ def test_adaptive_gain_grows_only_outside_the_dead_zone():
     assert tr["ctrl/T_hat"][-1, 0, 0] > 0.7
 
 
+@pytest.mark.slow
 def test_pi_surface_removes_the_pitch_offset_that_the_plain_surface_leaves():
     """Holding the pitch at r needs a non-zero motor state x6 (gravity (4.34)), but E_v's third
     component is x6 itself (r_2v = 0, (4.40)): on s = c E = 0 that forces an offset e1. The
@@ -150,6 +152,7 @@ def test_pi_surface_removes_the_pitch_offset_that_the_plain_surface_leaves():
     assert abs(pi["e"][-1, 0, 0]) < 0.01 * abs(e1_ss)
 
 
+@pytest.mark.slow
 def test_second_order_smc_input_is_smoother_than_first_order_smc_on_the_same_surface():
     cfg = dict(c=[11.0, 7.0, 7.0], k1=1.0)
     adaptive = _run(_hs_law(), A_H, B_H, [0.0, 0.0, 0.0], 1.0, duration=20.0)
@@ -172,6 +175,7 @@ def test_second_order_smc_input_is_smoother_than_first_order_smc_on_the_same_sur
     assert np.max(np.abs(np.diff(u_a))) < jumps.min()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("source", ["nominal", "difference", "levant"])
 def test_realisable_sdot_sources_still_reach_the_set_point(source):
     """Levant's standard gains λ1 = 1.5√L, λ2 = 1.1L for L = 25, a bound on |s̈| over the whole

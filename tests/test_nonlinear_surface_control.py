@@ -13,10 +13,13 @@ from mjsmc import metrics as mx
 
 CTRLS = ("nonlinear", "linear-1", "linear-2", "linear-3")
 
+# The process-delay runs are test_convergence_bands.py's too (tests/conftest.py: shared_run).
+pytestmark = pytest.mark.xdist_group("chapter-3-6-runs")
+
 
 @pytest.fixture(scope="module")
-def runs():
-    return {c: mjsmc.run("process-delay", c) for c in CTRLS}
+def runs(shared_run):
+    return {c: shared_run("process-delay", c) for c in CTRLS}
 
 
 def _indices(res):
@@ -24,6 +27,7 @@ def _indices(res):
     return mx.overshoot_pct(t, y, 0.0, 1.0), mx.settling_time(t, y, 1.0, 0.02, 0.0)
 
 
+@pytest.mark.slow
 def test_nonlinear_surface_beats_every_linear_surface_on_overshoot_and_settling(runs):
     ov_n, st_n = _indices(runs["nonlinear"])
     for c in CTRLS[1:]:
@@ -31,11 +35,13 @@ def test_nonlinear_surface_beats_every_linear_surface_on_overshoot_and_settling(
         assert ov_n < ov and st_n < st, (c, ov_n, ov, st_n, st)
 
 
+@pytest.mark.slow
 def test_linear_surfaces_order_their_overshoot_by_damping(runs):
     ov = [_indices(runs[c])[0] for c in CTRLS[1:]]
     assert ov[0] > ov[1] > ov[2]
 
 
+@pytest.mark.slow
 def test_every_surface_ends_in_the_2_percent_band_of_the_set_point(runs):
     for r in runs.values():
         y = r.trace["q"][:, 0, 0]
@@ -74,6 +80,7 @@ def test_builder_uses_the_printed_design():
     np.testing.assert_allclose(built.controller.P, [[0.2144, 0.0061], [0.0061, 0.0246]], atol=5e-5)
 
 
+@pytest.mark.slow
 def test_batch_equals_single_runs():
     o = {"loop.duration": 2.0}
     members = [{"plant.amplitude": 0.5}, {"plant.amplitude": 1.0}, {"initial.x": [0.2, 0.0, 0.0]}]
@@ -102,6 +109,7 @@ def triple():
     return {c: mjsmc.run("triple-nonlinear", c) for c in ("nonlinear", "defoort")}
 
 
+@pytest.mark.slow
 def test_nonlinear_surface_settles_faster_with_less_overshoot_and_far_less_tv_than_defoort(triple):
     """Table 6.3's claims: lower overshoot, faster settling, lesser input variation."""
     idx = {}

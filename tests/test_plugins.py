@@ -1,5 +1,8 @@
 """Plug-ins from files (--plugin) and installed packages (entry points), in a fresh process each,
-as a user runs them: found by run, compare and sweep on every backend; a bad one is one line."""
+as a user runs them: found by run, compare and sweep on every backend; a bad one is one line.
+Input refused before anything is kept (a bad plug-in file, a bad ``mjsmc new``) goes through
+mjsmc.cli.main in this process instead: the same exit code and stderr, without a process start
+per case."""
 
 from __future__ import annotations
 
@@ -45,6 +48,21 @@ def mjsmc(*argv, cwd: Path, site: Path | None = None) -> subprocess.CompletedPro
                           capture_output=True, text=True, timeout=300)
 
 
+@pytest.fixture
+def mjsmc_here(capsys, monkeypatch):
+    """``mjsmc ARGV...`` run by mjsmc.cli.main in this process, in ``cwd``, as a CompletedProcess."""
+    from mjsmc.cli import main
+
+    def run(*argv, cwd: Path) -> subprocess.CompletedProcess:
+        monkeypatch.chdir(cwd)
+        capsys.readouterr()
+        code = main([str(a) for a in argv])
+        out, err = capsys.readouterr()
+        return subprocess.CompletedProcess(argv, code, out, err)
+
+    return run
+
+
 def one_error_line(proc: subprocess.CompletedProcess, code: int, *names: str) -> str:
     assert proc.returncode == code, proc.stderr
     lines = proc.stderr.strip().splitlines()
@@ -73,6 +91,8 @@ def metrics(proc: subprocess.CompletedProcess) -> dict:
 
 # --------------------------------------------------------------------------------- plug-in files
 
+@pytest.mark.slow
+@pytest.mark.subprocess
 def test_a_plugin_file_offers_its_controller_to_run_and_compare(tmp_path):
     (tmp_path / "pd.py").write_text(REGISTER)
     run = metrics(mjsmc("run", "two-link", "--controller", "pd", "--plugin", "pd.py", "--json", *SHORT, cwd=tmp_path))
@@ -99,14 +119,16 @@ BAD_FILES = [
 
 
 @pytest.mark.parametrize("name, source, names", BAD_FILES, ids=[b[0] for b in BAD_FILES])
-def test_a_bad_plugin_file_is_one_line_naming_it_exit_2_and_nothing_runs(tmp_path, name, source, names):
+def test_a_bad_plugin_file_is_one_line_naming_it_exit_2_and_nothing_runs(tmp_path, mjsmc_here, name, source, names):
     if source is not None:
         (tmp_path / name).write_text(source)
-    proc = mjsmc("run", "two-link", "--plugin", name, "--rrd", "out.rrd", *SHORT, cwd=tmp_path)
+    proc = mjsmc_here("run", "two-link", "--plugin", name, "--rrd", "out.rrd", *SHORT, cwd=tmp_path)
     one_error_line(proc, 2, *names)
     assert not (tmp_path / "out.rrd").exists()
 
 
+@pytest.mark.slow
+@pytest.mark.subprocess
 def test_two_plugin_files_offering_one_name_clash_naming_both(tmp_path):
     (tmp_path / "a.py").write_text(REGISTER)
     (tmp_path / "b.py").write_text(REGISTER.replace("kp=100.0", "kp=50.0"))
@@ -115,6 +137,8 @@ def test_two_plugin_files_offering_one_name_clash_naming_both(tmp_path):
     assert "a.py" in line
 
 
+@pytest.mark.slow
+@pytest.mark.subprocess
 def test_a_fault_at_run_time_is_exit_1_naming_the_plugin_and_the_tick_with_the_recording_kept(tmp_path):
     late_nan = REGISTER.replace("    def update(self, t, meas, ref):\n",
                                 "    def update(self, t, meas, ref):\n        if t > 0.1:\n"
@@ -129,6 +153,9 @@ def test_a_fault_at_run_time_is_exit_1_naming_the_plugin_and_the_tick_with_the_r
     one_error_line(proc, 1, "'pd'", "reset", "t=0 s")     # before MuJoCo is handed the command
 
 
+@pytest.mark.slow
+@pytest.mark.subprocess
+@pytest.mark.ray
 def test_a_sweep_runs_the_plugin_file_in_every_worker_identically_on_pool_and_ray(tmp_path):
     (tmp_path / "pd.py").write_text(REGISTER)
     sweep = ["sweep", "two-link", "--controller", "pd,atsm", "--plugin", "pd.py", "--grid", "plant.m2=1.2:2.4:3",
@@ -152,6 +179,8 @@ def test_a_sweep_runs_the_plugin_file_in_every_worker_identically_on_pool_and_ra
     one_error_line(mjsmc(*sweep, "--workers", 1, "--out", "pool.sqlite", cwd=tmp_path), 2, "pool.sqlite", "new --out")
 
 
+@pytest.mark.slow
+@pytest.mark.subprocess
 def test_an_experiment_file_names_its_plugin_files_relative_to_itself(tmp_path):
     (tmp_path / "exp").mkdir()
     (tmp_path / "exp" / "pd.py").write_text(REGISTER)
@@ -183,6 +212,8 @@ def test_a_controller_registered_in_python_only_is_refused_for_pool_workers(tmp_
 
 # ------------------------------------------------------------------------------ installed packages
 
+@pytest.mark.slow
+@pytest.mark.subprocess
 def test_an_installed_entry_point_is_found_by_run_and_equals_the_plugin_file(tmp_path):
     site = fake_dist(tmp_path / "site", "pd-plugin", "pd_plugin", PLUGIN_OBJECT,
                      {"mjsmc.controllers": {"pd": "pd_plugin:PLUGIN"}})
@@ -203,12 +234,16 @@ BAD_ENTRY_POINTS = [
 ]
 
 
+@pytest.mark.slow
+@pytest.mark.subprocess
 @pytest.mark.parametrize("case, source, eps, names", BAD_ENTRY_POINTS, ids=[b[0] for b in BAD_ENTRY_POINTS])
 def test_a_bad_installed_plugin_is_one_line_naming_it_and_its_package_exit_2(tmp_path, case, source, eps, names):
     site = fake_dist(tmp_path / "site", "pd-plugin", "pd_plugin", source, {"mjsmc.controllers": eps})
     one_error_line(mjsmc("list", cwd=tmp_path, site=site), 2, "pd-plugin 0.1", *names)
 
 
+@pytest.mark.slow
+@pytest.mark.subprocess
 def test_an_installed_scenario_adds_a_plant_family_a_controller_can_join(tmp_path):
     scenario = textwrap.dedent('''
         import copy
@@ -237,6 +272,8 @@ def test_an_installed_scenario_adds_a_plant_family_a_controller_can_join(tmp_pat
 
 # ------------------------------------------------------------------------------- mjsmc new
 
+@pytest.mark.slow
+@pytest.mark.subprocess
 def test_new_controller_writes_a_package_whose_own_tests_pass_once_installed(tmp_path):
     proc = mjsmc("new", "controller", "my-smc", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
@@ -263,15 +300,15 @@ def test_new_controller_writes_a_package_whose_own_tests_pass_once_installed(tmp
     (["new", "controller", "x", "--family", "vtol-aircraft"], ["'vtol-aircraft'", "needs q and qdot"]),
     (["new", "widget", "x"], ["'widget'"]),
 ])
-def test_new_refuses_bad_input_in_one_line_and_writes_nothing(tmp_path, argv, names):
-    one_error_line(mjsmc(*argv, cwd=tmp_path), 2, *names)
+def test_new_refuses_bad_input_in_one_line_and_writes_nothing(tmp_path, mjsmc_here, argv, names):
+    one_error_line(mjsmc_here(*argv, cwd=tmp_path), 2, *names)
     assert not any(tmp_path.iterdir())
 
 
-def test_new_does_not_write_over_an_existing_folder(tmp_path):
+def test_new_does_not_write_over_an_existing_folder(tmp_path, mjsmc_here):
     (tmp_path / "mjsmc-my-smc").mkdir()
     (tmp_path / "mjsmc-my-smc" / "keep.txt").write_text("mine")
-    one_error_line(mjsmc("new", "controller", "my-smc", cwd=tmp_path), 2, "exists")
+    one_error_line(mjsmc_here("new", "controller", "my-smc", cwd=tmp_path), 2, "exists")
     assert [p.name for p in (tmp_path / "mjsmc-my-smc").iterdir()] == ["keep.txt"]
 
 

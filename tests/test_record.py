@@ -239,6 +239,8 @@ def test_more_geom_kinds_and_name_clash(tmp_path):
 
 
 # (c) the bundled CLI verifies the file
+@pytest.mark.slow
+@pytest.mark.subprocess
 def test_rrd_verify(recorded):
     path, _ = recorded
     res = subprocess.run([sys.executable, "-m", "rerun", "rrd", "verify", str(path)],
@@ -276,6 +278,8 @@ def test_exception_inside_with_closes_file(tmp_path, model):
         np.testing.assert_array_equal(series[name][1], ve)
 
 
+@pytest.mark.slow
+@pytest.mark.subprocess
 def test_hard_crash_loses_at_most_the_current_block(tmp_path):
     """A process killed mid-run (no close, no footer) keeps every flushed block."""
     path = tmp_path / "crash.rrd"

@@ -10,7 +10,9 @@ import mjsmc
 from mjsmc.paths import models_dir
 from mjsmc.scenarios import SCENARIOS
 
-CASES = [(s.name, c) for s in SCENARIOS.values() for c in s.controllers]
+# every scenario with its default controller in the quick subset (-m "not slow"); the other pairs are slow
+CASES = [pytest.param(s.name, c, marks=() if c == s.default_controller else pytest.mark.slow)
+         for s in SCENARIOS.values() for c in s.controllers]
 
 
 @pytest.mark.parametrize("scenario, controller", CASES)

@@ -16,10 +16,13 @@ F = np.array([[25.0, 4.0]])
 ACL = A11 - A12 @ F
 P_PRINTED = np.array(SHIP_P_PRINTED)
 
+# The closed-loop runs are test_convergence_bands.py's too (tests/conftest.py: shared_run).
+pytestmark = pytest.mark.xdist_group("chapter-3-6-runs")
+
 
 @pytest.fixture(scope="module")
-def runs():
-    return {c: run("ship-roll", c) for c in ("nonlinear", "nonlinear-6.9")}
+def runs(shared_run):
+    return {c: shared_run("ship-roll", c) for c in ("nonlinear", "nonlinear-6.9")}
 
 
 def test_printed_P_of_6_40_does_not_solve_6_9_with_the_stated_R():
@@ -43,12 +46,14 @@ def test_sliding_dynamics_6_13_are_stable_over_the_range_of_upsilon(P):
         assert np.max(np.linalg.eigvals(ns.sliding_matrix(A11, A12, F, P, ups)).real) < 0
 
 
+@pytest.mark.slow
 def test_printed_P_stabilises_without_overshoot_as_fig_6_4_claims(runs):
     x1 = runs["nonlinear"].trace["q"][:, 0, 0]
     assert x1.min() > -0.01 * 0.1                  # "no overshoot": within 1 % of the 0.1 step
     assert abs(x1[-1]) < 0.02 * 0.1                # and settled: inside the 2 % band of the step
 
 
+@pytest.mark.slow
 def test_derived_P_damps_less_than_the_printed_one(runs):
     """(6.13) on s = 0 with Υ = −50: ζ from the printed P is 0.97, from (6.9)'s P 0.62, so the
     (6.9) design overshoots where the printed one does not. A second-order step overshoots by
@@ -61,6 +66,7 @@ def test_derived_P_damps_less_than_the_printed_one(runs):
     assert runs["nonlinear-6.9"].trace["q"][:, 0, 0].min() < runs["nonlinear"].trace["q"][:, 0, 0].min()
 
 
+@pytest.mark.slow
 def test_rejecting_sin_10t_costs_at_least_the_disturbance_total_variation(runs):
     """Once x has settled, u ≈ −f_m, so TV(u) on the 0.01 s grid cannot fall below TV(sin 10t)
     there: this is why the thesis's TV of 8.35 over 0..5 s is out of reach (notes 6-13).

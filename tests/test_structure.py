@@ -127,7 +127,9 @@ def test_controller_factory_gets_the_same_arguments_whatever_the_actual_plant(na
 
 # ------------------------------------------------------------------ batch = single, everywhere
 
-CASES = [(s.name, c) for s in SCENARIOS.values() for c in s.controllers]
+# every scenario with its default controller in the quick subset (-m "not slow"); the other pairs are slow
+CASES = [pytest.param(s.name, c, marks=() if c == s.default_controller else pytest.mark.slow)
+         for s in SCENARIOS.values() for c in s.controllers]
 
 
 @pytest.mark.parametrize("name, controller", CASES)

@@ -125,6 +125,7 @@ def _metrics_of(path):
                 for r in db.rows()}
 
 
+@pytest.mark.slow
 def test_sweep_rows_equal_single_runs_bit_for_bit(tmp_path):
     spec = make_spec("two-link", ["atsm", "defoort"], base=SHORT, grid=["plant.m2=0.6:3.6:3", "initial.q=0.0,0.3"])
     run_sweep(spec, tmp_path / "s.sqlite", workers=1, progress=False)
@@ -188,6 +189,8 @@ def test_diverged_sweep_runs_are_stored_as_diverged_and_the_rest_as_their_single
     assert not ok["diverged"] and ok["metrics"]["iae"] == single.metrics["iae"][0].tolist()
 
 
+@pytest.mark.slow
+@pytest.mark.subprocess
 def test_process_pool_gives_the_same_rows_as_one_process(tmp_path):
     spec = make_spec("two-link", ["atsm"], base=SHORT, grid=["plant.m2=0.6:3.6:4"])
     run_sweep(spec, tmp_path / "a.sqlite", workers=1, progress=False)
@@ -195,6 +198,8 @@ def test_process_pool_gives_the_same_rows_as_one_process(tmp_path):
     assert _metrics_of(tmp_path / "a.sqlite") == _metrics_of(tmp_path / "b.sqlite")
 
 
+@pytest.mark.slow
+@pytest.mark.ray
 def test_ray_backend_gives_the_same_rows_as_the_local_one(tmp_path):
     pytest.importorskip("ray")
     spec = make_spec("two-link", ["atsm", "feng"], base=SHORT, grid=["plant.m2=0.6:3.6:3"])
@@ -232,10 +237,12 @@ def _wait_rows(path: Path, n: int, proc: subprocess.Popen, timeout: float = 120.
     raise AssertionError("no rows appeared")
 
 
+@pytest.mark.slow
+@pytest.mark.subprocess
 def test_a_sweep_killed_with_sigkill_resumes_to_exactly_the_uninterrupted_rows(tmp_path):
     n = 30
     full = tmp_path / "full.sqlite"
-    subprocess.run(_sweep_cmd(full, n), env=_env(), check=True, timeout=300)
+    assert main(_sweep_cmd(full, n)[3:]) == 0           # the uninterrupted rows: in this process
     part = tmp_path / "part.sqlite"
     proc = subprocess.Popen(_sweep_cmd(part, n), env=_env())
     _wait_rows(part, 3, proc)
@@ -251,6 +258,8 @@ def test_a_sweep_killed_with_sigkill_resumes_to_exactly_the_uninterrupted_rows(t
         assert c.execute("SELECT COUNT(*), COUNT(DISTINCT run_key) FROM runs").fetchone() == (n, n)
 
 
+@pytest.mark.slow
+@pytest.mark.subprocess
 def test_ctrl_c_stops_cleanly_and_keeps_every_finished_run(tmp_path):
     """Ctrl-C on a terminal signals the whole process group: the parent and its pool workers."""
     out = tmp_path / "s.sqlite"
@@ -352,6 +361,7 @@ def test_every_scenario_can_be_swept_over_a_plant_parameter(tmp_path, name):
         assert r["metrics"]["iae"] == single.metrics["iae"][0].tolist()
 
 
+@pytest.mark.slow
 def test_cli_report_and_export_of_a_sweep(capsys, tmp_path):
     out = tmp_path / "s.sqlite"
     assert _cli(capsys, "sweep", "two-link", "--controller", "atsm,feng", "--grid", "plant.m2=1.2,2.4,3.6",

@@ -339,6 +339,7 @@ def _red_pixels(path: Path) -> int:
     return int(((img[..., 0] > 0.8) & (img[..., 1] < 0.3) & (img[..., 2] < 0.3)).sum())
 
 
+@pytest.mark.slow
 def test_maps_are_png_files_one_per_parameter_and_per_pair_and_controller(tmp_path):
     pytest.importorskip("matplotlib")
     paths = robustness_maps(_grid_db(tmp_path), tmp_path / "maps")
@@ -352,6 +353,7 @@ def test_maps_are_png_files_one_per_parameter_and_per_pair_and_controller(tmp_pa
         assert p.read_bytes()[:8] == PNG_SIGNATURE
 
 
+@pytest.mark.slow
 def test_maps_mark_diverged_runs(tmp_path):
     pytest.importorskip("matplotlib")
     with_div = robustness_maps(_grid_db(tmp_path, diverge=True), tmp_path / "a")
@@ -362,6 +364,7 @@ def test_maps_mark_diverged_runs(tmp_path):
     assert len(with_div) == len(without)
 
 
+@pytest.mark.slow
 def test_maps_of_a_named_channel_carry_its_name(tmp_path):
     pytest.importorskip("matplotlib")
     paths = robustness_maps(_grid_db(tmp_path), tmp_path / "maps", channel="joint-2")
@@ -370,6 +373,7 @@ def test_maps_of_a_named_channel_carry_its_name(tmp_path):
         robustness_maps(_grid_db(tmp_path), tmp_path / "maps", channel="joint-9")
 
 
+@pytest.mark.slow
 def test_maps_of_a_random_sweep_bin_the_samples(tmp_path):
     pytest.importorskip("matplotlib")
     import numpy as np

@@ -33,11 +33,16 @@ def _reaching_time(res, channel):
     return z[0] + 1
 
 
+# under pytest -n one worker runs this module: its module fixtures (the 50 s trms-step run) are made once
+pytestmark = pytest.mark.xdist_group("test_trms_control")
+
+
 @pytest.fixture(scope="module")
 def step():
     return mjsmc.run("trms-step", "asmc")
 
 
+@pytest.mark.slow
 def test_yaw_enters_the_2_percent_band_by_the_certificate_time(step):
     alpha, gain = _rate_and_gain(P_H, R_H)
     k = _reaching_time(step, 0)
@@ -52,6 +57,7 @@ def test_yaw_enters_the_2_percent_band_by_the_certificate_time(step):
     assert np.max(np.abs(e[after])) <= 0.02
 
 
+@pytest.mark.slow
 def test_pitch_error_stays_inside_the_pi_certificate_envelope(step):
     alpha, gain = _rate_and_gain(P_V, R_V)
     k = _reaching_time(step, 1)
@@ -64,6 +70,7 @@ def test_pitch_error_stays_inside_the_pi_certificate_envelope(step):
     assert abs(e[-1]) <= 0.02 * 0.7                               # and ends inside 2 % of the 0.7 rad step
 
 
+@pytest.mark.slow
 def test_disturbance_4_89_is_felt_and_rejected():
     res = mjsmc.run("trms-disturbance", "asmc")
     t, e = res.trace.t, res.trace["e"][:, 0]
@@ -76,6 +83,7 @@ def test_disturbance_4_89_is_felt_and_rejected():
     assert np.all(np.abs(e[-1]) <= 0.02 * np.array([1.0, 0.7]))    # and the loop recovers by 50 s
 
 
+@pytest.mark.slow
 def test_voltages_are_smoother_than_first_order_smc_tracking_as_well_on_the_same_surface(step):
     first = mjsmc.run("trms-step", "smc1")
     # a fair reference: the first-order SMC tracks at least as well ...
@@ -137,6 +145,7 @@ def test_pid_gains_are_the_stated_pole_placement_design():
         assert (g["kp"][j], g["ki"][j], g["kd"][j]) == pytest.approx((kp, ki, kd), rel=2e-3)
 
 
+@pytest.mark.slow
 def test_pid_baseline_reaches_both_set_points(step):
     res = mjsmc.run("trms-step", "pid")
     assert np.all(np.abs(res.trace["e"][-1, 0]) <= 0.02 * np.array([1.0, 0.7]))

@@ -135,6 +135,10 @@ def mujoco_run(variant="trms", names=tuple(PROFILES), substeps=SUBSTEPS, timeste
     return np.array(out)
 
 
+# under pytest -n one worker runs this module: its module fixtures (the reference and MuJoCo runs) are made once
+pytestmark = pytest.mark.xdist_group("test_trms_plant")
+
+
 @pytest.fixture(scope="module")
 def references():
     return {n: reference_run(n) for n in PROFILES}
@@ -148,6 +152,7 @@ def trms_runs():
 # --------------------------------------------------------------------------- (a) MJCF vs reference
 
 
+@pytest.mark.slow
 def test_a_trms_mjcf_matches_reference_integration(references, trms_runs):
     coarse = mujoco_run("trms", substeps=SUBSTEPS // 2, timestep=2 * trms.TIMESTEP)
     for j, name in enumerate(PROFILES):
@@ -162,6 +167,7 @@ def test_a_trms_mjcf_matches_reference_integration(references, trms_runs):
     # docs/trms-model.md §4; the references fix that, so it is not asserted here)
 
 
+@pytest.mark.slow
 def test_a_tolerance_catches_a_wrong_coefficient_in_the_plant(references):
     """The MuJoCo plant built with c_cf = (E-D)/2 instead of the printed 0.0252 leaves the 1e-9
     rad band of test_a_trms_mjcf_matches_reference_integration by > 1000x (the docstring's
@@ -448,6 +454,7 @@ def physical_runs():
     return mujoco_run("trms-physical")
 
 
+@pytest.mark.slow
 def test_g_physical_variant_is_printed_model_with_consistent_terms(physical_runs):
     """The physical variant departs from the printed model (docs/trms-model.md §6: 0.08 to 0.37
     rad in yaw, reprinted by convergence_study()). The departure is explained by two terms:

@@ -43,9 +43,13 @@ def _transient_end(result) -> float:
     return t_f + 1.0
 
 
+# under pytest -n one worker runs this module: its module fixtures (the thesis runs) are made once
+pytestmark = pytest.mark.xdist_group("test_two_link_control")
+
+
 @pytest.fixture(scope="module")
-def thesis_runs():
-    return {c: mjsmc.run("two-link", c) for c in ("atsm", "feng", "defoort")}
+def thesis_runs(shared_run):
+    return {c: shared_run("two-link", c) for c in ("atsm", "feng", "defoort")}     # also Table 5.2's
 
 
 def _check_tracking(res) -> None:
@@ -69,20 +73,24 @@ def joint_velocity(res) -> np.ndarray:
     return edot + qd_dot
 
 
+@pytest.mark.slow
 def test_atsm_tracks_within_derived_bound_after_transient(thesis_runs):
     _check_tracking(thesis_runs["atsm"])
 
 
+@pytest.mark.slow
 def test_atsm_tracks_with_actual_masses_a_further_25_percent_off():
     res = mjsmc.run("two-link", "atsm", overrides={"plant.m1": 0.5 * 1.25, "plant.m2": 1.5 * 1.25})
     _check_tracking(res)
 
 
+@pytest.mark.slow
 def test_atsm_control_has_lower_total_variation_than_both_baselines(thesis_runs):
     tv = {c: r.metrics["tv"][0] for c, r in thesis_runs.items()}
     assert np.all(tv["atsm"] < tv["feng"]) and np.all(tv["atsm"] < tv["defoort"]), tv
 
 
+@pytest.mark.slow
 def test_baselines_also_track_so_the_comparison_is_fair(thesis_runs):
     for c in ("feng", "defoort"):
         res = thesis_runs[c]
@@ -110,6 +118,7 @@ def test_same_noise_seed_gives_bit_identical_traces_and_other_seed_differs():
     assert not np.array_equal(a.trace["u"], c.trace["u"])
 
 
+@pytest.mark.slow
 def test_batch_of_8_arms_equals_8_single_runs_member_by_member():
     masses = [(0.3, 0.9), (0.4, 1.2), (0.5, 1.5), (0.6, 1.8), (0.7, 2.1), (0.8, 2.4), (0.9, 2.7), (1.0, 3.0)]
     members = [{"plant.m1": a, "plant.m2": b} for a, b in masses]
@@ -140,6 +149,7 @@ def test_nominal_override_changes_the_controller_not_the_plant():
     assert not np.array_equal(a.trace["u"][0], b.trace["u"][0])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("source", [
     pytest.param("nominal", marks=pytest.mark.xfail(strict=True, reason=(
         "the nominal estimate M0⁻¹(τ − C0q̇ − G0) misses τ_d and the mass mismatch "

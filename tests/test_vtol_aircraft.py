@@ -92,6 +92,10 @@ def convergence_wc(trace, band: float, rho: float = 1.0):
     return t[k], t[k] + max(0.0, np.log(w * nz[k] / margin)) / rho, _stays_in(t, nx, band)
 
 
+# under pytest -n one worker runs this module: its module fixtures (the 9 s and 7 s runs) are made once
+pytestmark = pytest.mark.xdist_group("test_vtol_aircraft")
+
+
 @pytest.fixture(scope="module")
 def runs():
     return {"pi": run(AdaptivePISurfaceSMC, vtol.X0, T_PI), "wc": run(WenChengSMC, vtol.X0, T_WC)}
@@ -145,6 +149,7 @@ def test_dynamics_batched_and_nominal():
     np.testing.assert_array_equal(vtol.dynamics(0.7, x[1:2], u[1:2]), full[1:2])
 
 
+@pytest.mark.slow
 def test_proposed_converges_into_band(runs):
     tr = runs["pi"]
     # the sliding dynamics are stable over the run's φ̂2 (their rate enters T_c); the reaching
@@ -154,12 +159,14 @@ def test_proposed_converges_into_band(runs):
     assert t_in <= t_c < T_PI - 0.5, (t_reach, t_c, t_in)
 
 
+@pytest.mark.slow
 def test_wen_cheng_converges_into_band(runs):
     tr = runs["wc"]
     t_reach, t_c, t_in = convergence_wc(tr, BAND_WC)          # t_reach enters T_c
     assert t_in <= t_c < T_WC - 0.5, (t_reach, t_c, t_in)
 
 
+@pytest.mark.slow
 def test_proposed_has_less_control_variation(runs):
     T = min(T_PI, T_WC)
     n = round(T * RATE) + 1
@@ -185,6 +192,7 @@ def test_proposed_has_less_control_variation(runs):
     assert np.max(np.linalg.norm(np.diff(u_pi, axis=0), axis=1)) < jumps.min()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cls,key", [(AdaptivePISurfaceSMC, "pi"), (WenChengSMC, "wc")])
 def test_batch_equals_single_runs_and_determinism(runs, cls, key):
     x0b = np.array([vtol.X0, [-1.0, 0.5, 0.0, -0.5]])
@@ -197,6 +205,7 @@ def test_batch_equals_single_runs_and_determinism(runs, cls, key):
         np.testing.assert_array_equal(batch[name][:, 1], single1[name][:, 0])
 
 
+@pytest.mark.slow
 def test_determinism(runs):
     again = run(AdaptivePISurfaceSMC, vtol.X0, T_SHORT)
     n = len(again)

@@ -19,6 +19,8 @@ Bounds, all from the design, none read off a run:
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 from scipy import signal
@@ -31,11 +33,14 @@ from mjsmc.plants import vtol
 EPS, KAPPA, C1, OMEGA0 = 0.05, 0.25, 5.0, 6.5          # section 4.5.2
 CASES = ("vtol", "vtol-mismatch", "vtol-physical")
 
+# The 30 s runs are Table 4.5's (test_cli.py reproduces it): one worker makes them for both.
+pytestmark = pytest.mark.xdist_group("vtol-thesis-runs")
+
 
 @pytest.fixture(scope="module")
-def runs():
-    out = {(sc, "asmc"): mjsmc.run(sc, "asmc") for sc in CASES}
-    out[("vtol", "smc1")] = mjsmc.run("vtol", "smc1")
+def runs(shared_run):
+    out = {(sc, "asmc"): shared_run(sc, "asmc") for sc in CASES}
+    out[("vtol", "smc1")] = shared_run("vtol", "smc1")
     return out
 
 
@@ -51,6 +56,13 @@ def _l1(A: np.ndarray, b: np.ndarray, i: int, horizon: float = 4.0) -> float:
     return float(np.trapezoid(np.abs(y), t))
 
 
+@functools.lru_cache
+def _error_norms(b0: float, h: float) -> list[tuple[float, float]]:
+    """Per error state i, (‖h_i‖₁, ‖g_i‖₁) of the LESO with b0 at period h (the same for every test)."""
+    obs = LinearESO(2, OMEGA0, b0, h)
+    return [(_l1(obs.A_obs, np.array([0.0, 0.0, 1.0]), i), _l1(obs.A_obs, -obs.L, i)) for i in range(3)]
+
+
 def _leso_bounds(res, b0: float, t_eval: np.ndarray):
     """Per test instant, the bound on |x1 − ẑ1|, |x2 − ẑ2|, |f − ẑf| and the actual errors."""
     tr = res.trace
@@ -59,8 +71,7 @@ def _leso_bounds(res, b0: float, t_eval: np.ndarray):
     f_bar = np.diff(x2) / h - b0 * u[:-1]               # f averaged over [t_k, t_k+1): ẍ − b0 u
     f_dot = np.diff(f_bar) / h
     z = np.concatenate([tr["ctrl/x_hat"][:, 0, :], tr["ctrl/f_hat"][:, 0, :]], axis=1)
-    obs = LinearESO(2, OMEGA0, b0, h)
-    norms = [(_l1(obs.A_obs, np.array([0.0, 0.0, 1.0]), i), _l1(obs.A_obs, -obs.L, i)) for i in range(3)]
+    norms = _error_norms(b0, float(h))
     window = 13.0 / OMEGA0
     rows = []
     for te in t_eval:
@@ -80,6 +91,7 @@ def test_leso_error_norms_have_their_closed_forms():
     np.testing.assert_allclose(got, [1 / OMEGA0 ** 3, 3 / OMEGA0 ** 2, 3 / OMEGA0], rtol=1e-3)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scenario", CASES)
 def test_leso_estimates_converge_on_the_mujoco_plant_within_the_observer_bound(runs, scenario):
     res = runs[(scenario, "asmc")]
@@ -93,6 +105,7 @@ def test_leso_estimates_converge_on_the_mujoco_plant_within_the_observer_bound(r
     assert eta1 * (1 + 3 * OMEGA0 / C1) < 1.05 * EPS / (KAPPA * C1)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scenario", CASES)
 def test_pitch_settles_into_the_dead_zone_band(runs, scenario):
     res = runs[(scenario, "asmc")]
@@ -113,6 +126,7 @@ def test_pitch_settles_into_the_dead_zone_band(runs, scenario):
     assert np.max(np.abs(s[after])) <= 1.05 * EPS / KAPPA + C1 * eta1 + 19.5 * eta1
 
 
+@pytest.mark.slow
 def test_adaptive_control_is_far_smoother_than_first_order_smc_that_tracks_better(runs):
     """Same surface, observer and reaching gain: (4.22) integrates the switching, the first-order
     SMC applies it. TV on every tick (a coarse grid would hide the chattering)."""
@@ -137,6 +151,7 @@ def test_adaptive_control_is_far_smoother_than_first_order_smc_that_tracks_bette
     assert np.sum(np.abs(f["e"][:, 0, 0])) <= np.sum(np.abs(a["e"][:, 0, 0]))
 
 
+@pytest.mark.slow
 def test_first_order_smc_reaches_its_surface_in_the_reaching_time(runs):
     """ṡ = −k1 s − K sign s + d with |d| <= 0.65 < K = 1 (the matched f_m): |s| reaches 0 by
     t <= ln(1 + k1 |s(0)| / (K − 0.65)) / k1, plus the LESO's initial transient (5 / ω0)."""
@@ -147,6 +162,7 @@ def test_first_order_smc_reaches_its_surface_in_the_reaching_time(runs):
     assert k.size and t[k[0] + 1] <= t_reach
 
 
+@pytest.mark.slow
 def test_batch_of_vtols_equals_single_runs():
     o = {"loop.duration": 2.0, "metrics.stop": 2.0}
     members = [{"plant.scale_AB": 1.0}, {"plant.scale_AB": 1.25}, {"plant.l2": 0.12}]

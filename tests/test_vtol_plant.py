@@ -105,6 +105,7 @@ def _run(plant, u, T):
     return out
 
 
+@pytest.mark.slow
 def test_vtol_step_response_vs_4140():
     """Step u = 0.01 V from the trim, 5 s, against (4.140) + the gravity curvature
     g M (1 - cos x1)/j that the MJCF has by construction (A.1.1): RK4 at 0.1 ms on a 3 rad/s
