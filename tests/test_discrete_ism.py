@@ -201,7 +201,7 @@ def test_continuous_plant_follows_the_derived_closed_loop_recursion(loops, key, 
     M = di.ism_phi(ctrl.phi, ctrl.gamma, ctrl.G) + ctrl.gamma @ ctrl.K
     ups = ctrl.upsilon(x) if ctrl.rho > 0 else np.zeros(len(x))
     pred = x @ M.T + ups[:, None] * (x @ ctrl.N.T) @ ctrl.gamma.T + d - 2 * dm1 @ Pi.T + dm2 @ Pi.T
-    # the recursion is exact; the plant's DOP853 (rtol 1e-10, atol 1e-12 per period) leaves ~1e-10
+    # the recursion is exact; the plant's RK4 (the studied substeps, within 1e-9 of DOP853) leaves ~1e-10
     # of |x| per step, and a wrong sign or a one-tick shift in the law changes x(k+1) by O(δ) >> 1e-7
     assert np.max(np.abs(pred[:-1] - x[1:])) < 1e-7 * max(1.0, np.max(np.abs(x)))
 

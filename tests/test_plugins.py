@@ -367,7 +367,7 @@ def test_a_user_state_space_plant_registers_and_follows_its_equations():
         wn, zeta = 2.0, 0.4 / (2 * 2.0)
         wd = wn * math.sqrt(1 - zeta ** 2)
         exact = np.exp(-zeta * wn * t) * (np.cos(wd * t) + zeta * wn / wd * np.sin(wd * t))
-        assert np.max(np.abs(x - exact)) < 1e-8     # the plant's solve_ivp tolerances: rtol 1e-10, atol 1e-12
+        assert np.max(np.abs(x - exact)) < 1e-8     # the plant's RK4 (no loop.substeps given: one step per period)
         with pytest.raises(ConfigError, match="plant.k must be > 0"):
             mjsmc.run("msd", None, {"plant.k": -1.0})
     finally:
