@@ -428,8 +428,8 @@ def build_model(params: TRMSParams = ACTUAL, timestep: float = TIMESTEP, integra
     rotor inertias and positions, gravity, ``timestep`` [s] and ``integrator``. The motor
     dynamics are ``filter`` under RK4 and ``filterexact`` otherwise (each is the exact or
     consistent choice for that integrator). ``saturation``: clamp u_h, u_v to U_H_RANGE,
-    U_V_RANGE (where (4.28) is monotone); off, the inputs are unlimited and
-    :class:`TRMSForce` warns once when they leave those ranges.
+    U_V_RANGE (where (4.28) is monotone); off, the inputs are unlimited and the plant's ``apply``
+    warns once when they leave those ranges.
     """
     if variant not in VARIANTS:
         raise ConfigError(f"variant must be one of {', '.join(VARIANTS)}, got {variant!r}")
