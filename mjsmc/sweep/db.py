@@ -128,8 +128,9 @@ class ResultsDB:
                 "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)", vals)
             n = self.conn.total_changes - before
             cur.execute("COMMIT")
-        except BaseException:
-            cur.execute("ROLLBACK")
+        except BaseException:       # e.g. Ctrl-C, which may land after COMMIT has already finished
+            if self.conn.in_transaction:
+                cur.execute("ROLLBACK")
             raise
         return n
 
