@@ -40,7 +40,10 @@ def execute(setup: Setup, rrd: str | Path | None = None) -> RunResult:
     """Run a built case, optionally into a Rerun recording; return its trace and metrics."""
     recorder = None
     if rrd is not None:
+        from mjsmc.outputs import output_file
         from mjsmc.record import Recorder
+
+        output_file(rrd, "the recording")
 
         names = {"q": list(setup.channels), "q_d": list(setup.channels), "e": list(setup.channels)}
         names.update(setup.controller.channel_names())

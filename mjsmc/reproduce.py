@@ -276,6 +276,7 @@ def reproduce(key: str, rrd_dir: str | Path | None = None, overrides: dict | Non
     (:mod:`mjsmc.figures`); runs only the figures need are run too, and give no rows.
     :func:`reproduce_all` makes several tables' runs once each, on a process pool."""
     _table(key)
+    _check_folders(rrd_dir, plots_dir)
     if plots_dir is not None:
         from mjsmc import figures
 
@@ -285,6 +286,16 @@ def reproduce(key: str, rrd_dir: str | Path | None = None, overrides: dict | Non
     if plots_dir is not None:
         figures.make_figures(key, results, plots_dir)
     return rows
+
+
+def _check_folders(rrd_dir: str | Path | None, plots_dir: str | Path | None) -> None:
+    """The output folders, checked before any run (one line naming a bad one)."""
+    from mjsmc.outputs import output_folder
+
+    if rrd_dir is not None:
+        output_folder(rrd_dir, "the recordings folder")
+    if plots_dir is not None:
+        output_folder(plots_dir, "the figures folder")
 
 
 def format_table(key: str, rows: list[dict]) -> str:
@@ -383,6 +394,7 @@ def reproduce_all(keys: Sequence[str] | None = None, *, jobs: int | None = None,
     figures written. ``rrd_dir`` gets one recording per distinct run, named as :func:`reproduce`
     names them. Bad input raises ConfigError before any run."""
     jobs = check_jobs(jobs)
+    _check_folders(rrd_dir, plots_dir)
     plan = plan_all(keys, plots_dir is not None, overrides)
     if plots_dir is not None:
         from mjsmc import figures

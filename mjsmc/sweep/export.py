@@ -24,6 +24,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -149,16 +150,22 @@ def _write_parquet(columns: list[str], records: list[dict[str, Any]], out: Path)
 def export(db_path: str | Path, out_path: str | Path, fmt: str = "csv") -> int:
     """Write every run of the results file ``db_path`` to ``out_path`` as one flat table
     (``fmt`` "csv" or "parquet"); returns the number of rows written."""
+    from mjsmc.outputs import output_file
+
     _check_format(fmt)
+    out = output_file(out_path, "the export", inputs=[db_path])     # never the results file itself
     if fmt == "parquet":
         _import_pyarrow()   # fail before reading anything
     with ResultsDB(db_path, create=False) as db:
         columns, records = flatten(db.rows(), sweep_channels(db))
-    out = Path(out_path)
+    tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")           # written whole, then renamed
     try:
-        (_write_csv if fmt == "csv" else _write_parquet)(columns, records, out)
+        (_write_csv if fmt == "csv" else _write_parquet)(columns, records, tmp)
+        os.replace(tmp, out)
     except OSError as exc:
         raise ConfigError(f"cannot write {str(out)!r}: {exc.strerror or exc}") from None
+    finally:
+        tmp.unlink(missing_ok=True)
     return len(records)
 
 
