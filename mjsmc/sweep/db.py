@@ -61,17 +61,27 @@ def _now() -> str:
 
 
 class ResultsDB:
-    """A sweep results file (created on first use)."""
+    """A sweep results file: created on first use (``create=True``, the sweep that writes it), or
+    an existing one opened read-only (``create=False``: report, export, maps, replay), which is
+    never changed, not even its journal mode."""
 
     def __init__(self, path: str | Path, create: bool = True) -> None:
         self.path = Path(path)
         if not create and not self.path.is_file():
             raise ConfigError(f"no results file {str(self.path)!r}")
         try:
-            self.conn = sqlite3.connect(str(self.path), timeout=30.0, isolation_level=None)
-            self.conn.execute("PRAGMA journal_mode=WAL")
-            self.conn.execute("PRAGMA synchronous=FULL")
-            self.conn.executescript(SCHEMA)
+            if create:
+                self.conn = sqlite3.connect(str(self.path), timeout=30.0, isolation_level=None)
+                self.conn.execute("PRAGMA journal_mode=WAL")
+                self.conn.execute("PRAGMA synchronous=FULL")
+                self.conn.executescript(SCHEMA)
+            else:
+                self.conn = sqlite3.connect(self.path.resolve().as_uri() + "?mode=ro", uri=True, timeout=30.0,
+                                            isolation_level=None)
+                tables = {r[0] for r in self.conn.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+                if not {"runs", "sweeps"} <= tables:
+                    self.conn.close()
+                    raise ConfigError(f"{str(self.path)!r} is not a results file (no sweeps and runs tables)")
         except sqlite3.DatabaseError as exc:
             raise ConfigError(f"{str(self.path)!r} is not a results file: {exc}") from None
 
