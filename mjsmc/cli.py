@@ -310,6 +310,10 @@ def _cmd_sweep_tool(argv: list[str]) -> int:
 
         if args.worst < 0:
             raise ConfigError(f"--worst must be >= 0, got {args.worst}")
+        if args.plots is not None:
+            from mjsmc.outputs import output_folder
+
+            output_folder(args.plots, "--plots")          # before the report is printed
         print(format_report(summarize(args.file, args.bound, args.metric, args.worst)))
         if args.plots is not None:
             for path in robustness_maps(args.file, args.plots, args.map_metric):

@@ -76,3 +76,16 @@ def test_export_refuses_to_overwrite_its_results_file_and_writes_whole_files(tmp
     assert db.read_bytes() == before
     assert main(["sweep", "export", str(db), "--out", "runs.csv"]) == 0
     assert (tmp_path / "runs.csv").read_text().count("\n") == 3 and not list(tmp_path.glob(".runs.csv.*"))
+
+
+def test_sweep_report_refuses_a_file_as_its_maps_folder_before_reporting(tmp_path, capsys):
+    from mjsmc.sweep.db import ResultsDB
+
+    db = tmp_path / "s.sqlite"
+    ResultsDB(db).close()
+    f = tmp_path / "taken"
+    f.write_text("keep")
+    assert main(["sweep", "report", str(db), "--plots", str(f)]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.strip().splitlines()) == 1 and "is a file, not a folder" in err
+    assert f.read_text() == "keep"

@@ -263,6 +263,9 @@ def robustness_maps(db_path: str | Path, out_dir: str | Path, metric: str = "iae
     Diverged runs are marked (X in line plots, hatched cells in heatmaps), never dropped
     silently. With several scenarios in the file every name starts with ``<scenario>-``.
     """
+    from mjsmc.outputs import output_folder
+
+    output_folder(out_dir, "the maps folder")
     mpl = _import_matplotlib()
     with ResultsDB(db_path, create=False) as db:
         rows = db.rows()
