@@ -166,12 +166,10 @@ def compare(scenario: str, controllers: list[str] | tuple[str, ...] | None = Non
     override with every controller, and matplotlib when ``plots_dir`` is given. With
     ``rrd_dir``, one recording per controller, ``<scenario>-<controller>.rrd``; with
     ``plots_dir``, ``compare-<scenario>-output.png`` and ``compare-<scenario>-input.png``."""
-    from mjsmc.outputs import output_folder
+    from mjsmc.outputs import output_folders
 
     overrides = dict(overrides or {})
-    for folder, what in ((rrd_dir, "the recordings folder"), (plots_dir, "the figures folder")):
-        if folder is not None:
-            output_folder(folder, what)
+    output_folders(rrd_dir, plots_dir)
     scn, setups = _validate(scenario, controllers, overrides, plots_dir is not None)
     ctrls = tuple(setups)
     if rrd_dir is not None:

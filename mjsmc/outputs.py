@@ -43,3 +43,11 @@ def output_folder(path: str | Path, what: str) -> Path:
     if not existing.is_dir() or not os.access(existing, os.W_OK):
         raise ConfigError(f"{what} {str(path)!r} cannot be created: {str(existing)!r} is not a writable folder")
     return p
+
+
+def output_folders(rrd_dir: str | Path | None, plots_dir: str | Path | None) -> None:
+    """A command's recordings and figures folders (None: not written), checked as :func:`output_folder`."""
+    if rrd_dir is not None:
+        output_folder(rrd_dir, "the recordings folder")
+    if plots_dir is not None:
+        output_folder(plots_dir, "the figures folder")

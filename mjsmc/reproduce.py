@@ -17,6 +17,7 @@ import numpy as np
 from mjsmc import metrics as mx
 from mjsmc.api import RunResult, run
 from mjsmc.errors import ConfigError, ControllerError, DivergenceError
+from mjsmc.outputs import output_folders
 
 Run = tuple[str, str]
 
@@ -276,7 +277,7 @@ def reproduce(key: str, rrd_dir: str | Path | None = None, overrides: dict | Non
     (:mod:`mjsmc.figures`); runs only the figures need are run too, and give no rows.
     :func:`reproduce_all` makes several tables' runs once each, on a process pool."""
     _table(key)
-    _check_folders(rrd_dir, plots_dir)
+    output_folders(rrd_dir, plots_dir)           # before any run
     if plots_dir is not None:
         from mjsmc import figures
 
@@ -286,16 +287,6 @@ def reproduce(key: str, rrd_dir: str | Path | None = None, overrides: dict | Non
     if plots_dir is not None:
         figures.make_figures(key, results, plots_dir)
     return rows
-
-
-def _check_folders(rrd_dir: str | Path | None, plots_dir: str | Path | None) -> None:
-    """The output folders, checked before any run (one line naming a bad one)."""
-    from mjsmc.outputs import output_folder
-
-    if rrd_dir is not None:
-        output_folder(rrd_dir, "the recordings folder")
-    if plots_dir is not None:
-        output_folder(plots_dir, "the figures folder")
 
 
 def format_table(key: str, rows: list[dict]) -> str:
@@ -394,7 +385,7 @@ def reproduce_all(keys: Sequence[str] | None = None, *, jobs: int | None = None,
     figures written. ``rrd_dir`` gets one recording per distinct run, named as :func:`reproduce`
     names them. Bad input raises ConfigError before any run."""
     jobs = check_jobs(jobs)
-    _check_folders(rrd_dir, plots_dir)
+    output_folders(rrd_dir, plots_dir)           # before any run
     plan = plan_all(keys, plots_dir is not None, overrides)
     if plots_dir is not None:
         from mjsmc import figures

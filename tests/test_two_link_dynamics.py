@@ -195,3 +195,20 @@ def test_arm_falls_from_horizontal_and_positive_q_raises_it() -> None:
     mujoco.mj_forward(m, d)
     tip = d.site_xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "tip")]
     assert tip[2] == pytest.approx((ACTUAL.l1 + ACTUAL.l2) * np.sin(0.5), rel=1e-12)
+
+
+def test_fused_terms_equal_the_separate_methods_bit_for_bit() -> None:
+    """``TwoLinkDynamics.terms`` repeats the formulas of M, forward_accel, Mdot and bias_dot with
+    shared trigonometry (the ATSM calls it every tick): it must stay their exact copy."""
+    from mjsmc.plants.two_link import TwoLinkDynamics, TwoLinkParams
+
+    dyn = TwoLinkDynamics(TwoLinkParams(m1=0.4, m2=1.2), prefix="nominal")
+    rng = np.random.default_rng(5)
+    for n in (1, 3, 64):
+        for scale in (1e-3, 1.0, 10.0):
+            q, qd, qdd, tau = (scale * rng.normal(size=(n, 2)) for _ in range(4))
+            M, acc, Mdot, bdot = dyn.terms(q, qd, qdd, tau)
+            assert np.array_equal(M, dyn.M(q))
+            assert np.array_equal(acc, dyn.forward_accel(q, qd, tau))
+            assert np.array_equal(Mdot, dyn.Mdot(q, qd))
+            assert np.array_equal(bdot, dyn.bias_dot(q, qd, qdd))
